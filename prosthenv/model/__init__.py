@@ -1,0 +1,2 @@
+"""Model builders: one :class:`~prosthenv.params.BodyModel` → MuJoCo (simulation) and Pinocchio
+(what controllers believe)."""

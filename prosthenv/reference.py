@@ -1,0 +1,155 @@
+"""Human-like periodic reference gait from the WBDS normative data (Fukuchi et al. 2018, CC BY 4.0).
+
+Fit: each joint's mean curve is fitted, over the gait cycle, with a truncated Fourier series of
+``harmonics`` terms (least squares; smooth, periodic, analytic derivatives — the route Heidarzadeh et
+al. 2019 take with 20 terms on Winter's data; the thesis fits Bézier polynomials per domain instead,
+which is equivalent for a periodic level-ground gait and needs no domain-boundary continuity
+constraints).
+
+Model conventions (see :mod:`prosthenv.params`): the model's torso is one head–arms–trunk segment,
+so its hip angle is the thigh relative to the *trunk*, while the data's is relative to the *pelvis*
+(≈ 10° anterior tilt). With the trunk held at a forward lean ``torso_lean`` the model hip reference
+is ``hip_data − pelvis_tilt_data + torso_lean`` (the thigh keeps its measured world orientation).
+Knee and ankle are used as measured.
+
+Phase: ``s ∈ [0, 1)`` is the gait cycle of the *prosthesis* side, 0 = prosthesis heel strike. The
+left (sound) leg runs half a cycle ahead: ``s_left = s + 0.5``. Prosthesis domains: stance
+``[0, toe_off)`` and swing ``[toe_off, 1)`` with ``toe_off = 0.62`` (Perry's phases, the thesis's
+12/19/19/12 % stance split, Sec. 9.2).
+
+Scaling to the subject: angles are scale-free; the stride length comes from the model's own
+kinematics (heel-to-heel distance at double support in the reference pose, ×2) and the stride time
+from the target speed, which by default is scaled with leg length at a constant Froude number
+(``v = sqrt(Fr · g · leg_length)`` with Fr = 0.163, i.e. 1.2 m/s for a 0.90 m leg).
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+from dataclasses import dataclass
+from importlib import resources
+
+import mujoco
+import numpy as np
+
+from prosthenv.params import CONTACT_RADIUS, GRAVITY, BodyModel
+
+CONDITIONS = ("slow", "comfortable", "fast")
+TOE_OFF = 0.62
+FROUDE = 0.163
+REF_JOINTS = ("l_hip", "l_knee", "l_ankle", "r_hip", "p_knee", "p_ankle")
+"""Order of the joints returned by :meth:`GaitReference.evaluate` (human joints, then prosthesis)."""
+
+
+def load_wbds(condition: str = "comfortable") -> dict[str, np.ndarray]:
+    """Return ``{pct, pelvis_tilt, hip, knee, ankle}`` (+ ``*_sd``) in DEGREES for one condition."""
+    if condition not in CONDITIONS:
+        raise ValueError(f"unknown gait condition {condition!r}; allowed: {CONDITIONS}")
+    text = resources.files("prosthenv.data").joinpath("wbds_level_walking.csv").read_text()
+    rows = [r for r in csv.DictReader(text.splitlines()) if r["condition"] == condition]
+    out = {"pct": np.array([float(r["pct"]) for r in rows])}
+    for k in ("pelvis_tilt", "hip", "knee", "ankle"):
+        out[k] = np.array([float(r[f"{k}_mean"]) for r in rows])
+        out[f"{k}_sd"] = np.array([float(r[f"{k}_sd"]) for r in rows])
+    return out
+
+
+def fit_fourier(s: np.ndarray, y: np.ndarray, harmonics: int) -> np.ndarray:
+    """Least-squares coefficients ``[a0, a1, b1, …, aK, bK]`` of ``a0 + Σ a_k cos 2πks + b_k sin 2πks``."""
+    cols = [np.ones_like(s)]
+    for k in range(1, harmonics + 1):
+        cols += [np.cos(2 * np.pi * k * s), np.sin(2 * np.pi * k * s)]
+    coef, *_ = np.linalg.lstsq(np.stack(cols, axis=1), y, rcond=None)
+    return coef
+
+
+@dataclass
+class ReferenceSample:
+    """Reference at one phase: angles [rad], and first/second derivatives w.r.t. the phase s."""
+
+    q: np.ndarray
+    dq_ds: np.ndarray
+    d2q_ds2: np.ndarray
+
+
+class GaitReference:
+    """Periodic joint references for all six actuated joints as a function of the phase ``s``.
+
+    :param body_model: the body the reference is scaled to.
+    :param speed: target walking speed [m/s]; ``None`` = Froude-scaled comfortable speed.
+    :param condition: WBDS speed condition whose curves are used.
+    :param harmonics: number of Fourier harmonics of the fit.
+    :param torso_lean_deg: trunk forward lean held by the virtual human [deg].
+    """
+
+    def __init__(self, body_model: BodyModel, speed: float | None = None, condition: str = "comfortable",
+                 harmonics: int = 10, torso_lean_deg: float = 3.0) -> None:
+        data = load_wbds(condition)
+        self.body_model = body_model
+        self.condition = condition
+        self.harmonics = harmonics
+        self.torso_lean = math.radians(torso_lean_deg)
+        self.toe_off = TOE_OFF
+        pct = data["pct"][:-1] / 100.0  # 100 % duplicates 0 %
+        deg = np.pi / 180.0
+        hip = (data["hip"] - data["pelvis_tilt"])[:-1] * deg + self.torso_lean
+        knee = data["knee"][:-1] * deg
+        ankle = data["ankle"][:-1] * deg
+        # One leg's curves (hip, knee, ankle); the left leg is evaluated half a cycle ahead.
+        self._coef = np.stack([fit_fourier(pct, y, harmonics) for y in (hip, knee, ankle)])  # (3, 2K+1)
+        self._k = 2 * np.pi * np.arange(1, harmonics + 1)
+        self.sd = {k: data[f"{k}_sd"][:-1] * deg for k in ("hip", "knee", "ankle")}
+        self.leg_length = body_model.subject.leg_length
+        self.speed = float(speed) if speed is not None else math.sqrt(FROUDE * GRAVITY * self.leg_length)
+        if not 0.3 <= self.speed <= 2.5:
+            raise ValueError(f"target speed must be in [0.3, 2.5] m/s, got {self.speed}")
+        self.stride_length, self.hip_height = self._stride_geometry()
+        self.stride_time = self.stride_length / self.speed
+
+    # -- evaluation --------------------------------------------------------------------------
+    def leg(self, s: float | np.ndarray) -> ReferenceSample:
+        """(hip, knee, ankle) reference of *one* leg at its own gait phase s (model conventions)."""
+        s = np.asarray(s, dtype=float)
+        ks = np.multiply.outer(s, self._k)
+        c, sn = np.cos(ks), np.sin(ks)
+        a, b = self._coef[:, 1::2], self._coef[:, 2::2]
+        q = self._coef[:, 0] + c @ a.T + sn @ b.T
+        dq = (-sn * self._k) @ a.T + (c * self._k) @ b.T
+        d2q = (-c * self._k**2) @ a.T + (-sn * self._k**2) @ b.T
+        return ReferenceSample(q, dq, d2q)
+
+    def evaluate(self, s: float) -> ReferenceSample:
+        """Reference of :data:`REF_JOINTS` at prosthesis phase s (left leg at s + 0.5)."""
+        both = self.leg(np.array([(s + 0.5) % 1.0, s % 1.0]))  # rows: left leg, right leg
+        return ReferenceSample(both.q.ravel(), both.dq_ds.ravel(), both.d2q_ds2.ravel())
+
+    def prosthesis(self, s: float | np.ndarray) -> np.ndarray:
+        """Desired prosthesis (knee, ankle) angles [rad] at phase s — what RMSE is measured against."""
+        return self.leg(np.asarray(s) % 1.0).q[..., 1:]
+
+    def in_stance(self, s: float) -> bool:
+        return (s % 1.0) < self.toe_off
+
+    # -- geometry ----------------------------------------------------------------------------
+    def pose(self, s: float) -> np.ndarray:
+        """Full qpos (hip at x = 0, height unset = 0) of the reference posture at phase s."""
+        q = np.zeros(9)
+        q[2] = self.torso_lean
+        q[3:] = self.evaluate(s).q
+        return q
+
+    def _stride_geometry(self) -> tuple[float, float]:
+        """Stride length (2 × heel-to-heel step at prosthesis heel strike) and hip height then."""
+        from prosthenv.model.mujoco_model import build_model
+
+        m = build_model(self.body_model)
+        d = mujoco.MjData(m)
+        d.qpos[:] = self.pose(0.0)
+        mujoco.mj_kinematics(m, d)
+        pos = {n: d.geom_xpos[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, n)] for n in
+               ("p_heel", "l_toe")}
+        g = self.body_model.geometry
+        step = pos["p_heel"][0] - pos["l_toe"][0] + (g["toe_x"] - g["heel_x"])
+        hip_height = -(pos["p_heel"][2] - CONTACT_RADIUS)
+        return 2.0 * step, hip_height
