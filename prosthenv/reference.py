@@ -133,23 +133,90 @@ class GaitReference:
 
     # -- geometry ----------------------------------------------------------------------------
     def pose(self, s: float) -> np.ndarray:
-        """Full qpos (hip at x = 0, height unset = 0) of the reference posture at phase s."""
+        """Full qpos of the reference posture at phase s, hip at the kinematic reference position."""
         q = np.zeros(9)
+        q[0] = float(np.interp(s % 1.0, self._grid, self._hip_x)) + np.floor(s) * self.stride_length
+        q[1] = float(np.interp(s % 1.0, self._grid, self._hip_z))
         q[2] = self.torso_lean
-        q[3:] = self.evaluate(s).q
+        q[3:] = self.evaluate(s % 1.0).q
         return q
 
-    def _stride_geometry(self) -> tuple[float, float]:
-        """Stride length (2 × heel-to-heel step at prosthesis heel strike) and hip height then."""
+    def hip(self, s: float) -> tuple[float, float, float]:
+        """Kinematic reference hip (x within the stride, height, dx/ds) at phase s ∈ [0, 1)."""
+        s = s % 1.0
+        return (float(np.interp(s, self._grid, self._hip_x)), float(np.interp(s, self._grid, self._hip_z)),
+                float(np.interp(s, self._grid, self._hip_dx)))
+
+    def sound_heel(self, s: float) -> tuple[float, float, float, float]:
+        """Sound-side heel in the kinematic reference walk at prosthesis phase s: (x relative to the
+        hip, height of the sphere bottom above the ground, and their derivatives w.r.t. s)."""
+        s = s % 1.0
+        g = self._grid
+        return (float(np.interp(s, g, self._heel_rel_x)), float(np.interp(s, g, self._heel_height)),
+                float(np.interp(s, g, self._heel_rel_dx)), float(np.interp(s, g, self._heel_dz)))
+
+    def sound_toe(self, s: float) -> tuple[float, float]:
+        """Sound-side toe height above the ground in the reference walk at prosthesis phase s, and
+        its derivative w.r.t. s (the prosthesis toe at phase s is ``sound_toe(s + 0.5)``)."""
+        s = s % 1.0
+        return float(np.interp(s, self._grid, self._toe_height)), float(np.interp(s, self._grid, self._toe_dz))
+
+    def phase_at(self, s0: float, progression: float) -> float:
+        """Phase reached after the hip progressed ``progression`` metres from phase ``s0`` (monotone)."""
+        x = float(np.interp(s0, self._grid, self._hip_x)) + progression
+        return float(np.interp(x, self._hip_x, self._grid))
+
+    def _kinematic_walk(self, n: int = 1000) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Walk the reference pose over one stride with the support foot pivoting on the ground.
+
+        Support: prosthesis foot for s ∈ [0, 0.5), sound foot for s ∈ [0.5, 1) (switch at the
+        contralateral heel strike). Within a support phase the pivot is whichever of the support
+        foot's heel/toe spheres is lowest, held fixed on the ground (heel, ankle and forefoot rockers
+        of a rigid foot). Returns the hip x (from 0), the hip height, and the phase grid.
+        """
         from prosthenv.model.mujoco_model import build_model
 
         m = build_model(self.body_model)
         d = mujoco.MjData(m)
-        d.qpos[:] = self.pose(0.0)
-        mujoco.mj_kinematics(m, d)
-        pos = {n: d.geom_xpos[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, n)] for n in
-               ("p_heel", "l_toe")}
-        g = self.body_model.geometry
-        step = pos["p_heel"][0] - pos["l_toe"][0] + (g["toe_x"] - g["heel_x"])
-        hip_height = -(pos["p_heel"][2] - CONTACT_RADIUS)
-        return 2.0 * step, hip_height
+        ids = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, g) for g in ("l_heel", "l_toe", "p_heel", "p_toe")]
+        grid = np.linspace(0.0, 1.0, n + 1)
+        hip_x = np.zeros(n + 1)
+        hip_z = np.zeros(n + 1)
+        heel = np.zeros((n + 1, 2))  # left heel sphere centre, world
+        toe_z = np.zeros(n + 1)
+        pivot, anchor = None, None
+        for i, s in enumerate(grid):
+            d.qpos[:] = 0.0
+            d.qpos[2] = self.torso_lean
+            d.qpos[3:] = self.evaluate(s % 1.0).q
+            mujoco.mj_kinematics(m, d)
+            pts = d.geom_xpos[ids][:, [0, 2]]  # relative to the hip at the origin
+            cand = (2, 3) if s < 0.5 else (0, 1)
+            k = cand[int(np.argmin(pts[list(cand), 1]))]
+            if pivot is None:  # start with the pivot sphere resting on the ground
+                hip = np.array([0.0, CONTACT_RADIUS - pts[k, 1]])
+                anchor = hip + pts[k]
+            elif k != pivot:  # new pivot: fix it where it is now
+                anchor = hip + pts[k]
+            hip = anchor - pts[k]
+            pivot = k
+            hip_x[i], hip_z[i] = hip
+            heel[i] = hip + pts[0]
+            toe_z[i] = hip[1] + pts[1, 1]
+        self._heel_rel_x = heel[:, 0] - hip_x
+        self._heel_height = heel[:, 1] - CONTACT_RADIUS
+        self._toe_height = toe_z - CONTACT_RADIUS
+        return grid, hip_x - hip_x[0], hip_z
+
+    def _stride_geometry(self) -> tuple[float, float]:
+        """Stride length and mean hip height from the kinematic walk of the reference pose."""
+        self._grid, self._hip_x, self._hip_z = self._kinematic_walk()
+        dx = np.gradient(self._hip_x, self._grid)[:-1]
+        w = len(dx) // 20  # circular moving average over ±0.05 of the cycle (pivot switches)
+        kernel = np.ones(2 * w + 1) / (2 * w + 1)
+        dx = np.convolve(np.concatenate([dx[-w:], dx, dx[:w]]), kernel, mode="valid")
+        self._hip_dx = np.append(dx, dx[0])
+        self._heel_rel_dx = np.gradient(self._heel_rel_x, self._grid)
+        self._heel_dz = np.gradient(self._heel_height, self._grid)
+        self._toe_dz = np.gradient(self._toe_height, self._grid)
+        return float(self._hip_x[-1]), float(np.mean(self._hip_z))

@@ -51,6 +51,7 @@ def build_spec(body_model: BodyModel, timestep: float = 0.001, friction: float =
     spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
     spec.option.cone = mujoco.mjtCone.mjCONE_PYRAMIDAL
     spec.compiler.autolimits = True
+    spec.compiler.degree = False  # every angle in this package is in radians
     spec.visual.global_.offwidth = 640
     spec.visual.global_.offheight = 480
 

@@ -1,0 +1,63 @@
+"""State-based gait phase: forward progression of the hip within each prosthesis domain.
+
+Thesis eq. (3.27): ``τ_v(q) = (p_v(q) − p_{0,v}) / (p_{f,v} − p_{0,v})`` with ``p`` the forward hip
+position. Per domain v ∈ {stance, swing} of the prosthesis, ``p_0`` is the hip position at the event
+that opened the domain (prosthesis heel strike / toe-off). Instead of a linear map we use the
+reference's own hip progression ``X(s)`` (:meth:`prosthenv.reference.GaitReference.phase_at`, the
+kinematic walk of the reference pose), so that ``s`` advances at the rate the reference joint
+trajectories imply: ``s = X⁻¹(X(s_0) + p − p_0)``, clipped to the domain and never decreasing.
+Stance covers ``s ∈ [0, toe_off)``, swing ``[toe_off, 1]``.
+
+Events come from the prosthesis insole (vertical ground force) with hysteresis, so a controller that
+only has the prosthesis's sensors sees the same domains: heel strike when the force rises above
+``on_frac`` body weights after at least half the swing, toe-off when it falls below ``off_frac`` once
+the stance has passed ``min_stance`` of the gait cycle.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable
+
+STANCE, SWING = 1, 0
+
+
+@dataclass
+class PhaseEstimator:
+    """Tracks domain, gait phase s and heel-strike count. Parameters are fixed at construction."""
+
+    phase_at: Callable[[float, float], float]
+    toe_off: float
+    weight: float
+    on_frac: float = 0.05
+    off_frac: float = 0.02
+    min_stance: float = 0.45
+    min_swing: float = 0.8
+
+    def reset(self, s: float, hip_x: float, progression_since_start: float = 0.0) -> None:
+        """Start at gait phase ``s`` with the hip at ``hip_x``."""
+        self.domain = STANCE if s < self.toe_off else SWING
+        self.s_start = 0.0 if self.domain == STANCE else self.toe_off
+        self.s = s
+        self.x0 = hip_x - progression_since_start
+        self._hint = s
+        self.heel_strikes = 0
+        self.event = ""
+
+    def update(self, hip_x: float, foot_fz: float) -> str:
+        """Advance with the current hip position and prosthesis vertical foot force.
+
+        :return: the event of this update: ``"heel_strike"``, ``"toe_off"`` or ``""``.
+        """
+        self.event = ""
+        if self.domain == SWING and self.s >= self.min_swing and foot_fz > self.on_frac * self.weight:
+            self.domain, self.x0, self.s_start, self.s = STANCE, hip_x, 0.0, 0.0
+            self.heel_strikes += 1
+            self.event = "heel_strike"
+        elif self.domain == STANCE and self.s >= self.min_stance and foot_fz < self.off_frac * self.weight:
+            self.domain, self.x0, self.s_start, self.s = SWING, hip_x, self.toe_off, self.toe_off
+            self.event = "toe_off"
+        s_new = self.phase_at(self.s_start, hip_x - self.x0)
+        hi = self.toe_off if self.domain == STANCE else 1.0
+        self.s = min(hi, max(self.s, s_new))
+        return self.event

@@ -1,0 +1,181 @@
+"""Physics layer: the compiled MuJoCo walker plus named, cheap accessors (dm_control-style physics).
+
+The task (rewards, termination, observations) lives in :mod:`prosthenv.envs`; the virtual human in
+:mod:`prosthenv.human`. This module only knows the body.
+
+Control-step protocol: :meth:`WalkerSim.begin_step` runs ``mj_step1`` so that every
+position/velocity-dependent quantity (mass matrix, bias forces, contacts, Jacobians) is current for
+the controllers; :meth:`WalkerSim.finish_step` applies the torques and integrates ``n_substeps``
+physics steps (the first one completes ``mj_step2``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from prosthenv.model.mujoco_model import ACTUATED_JOINTS, build_model, check_layout
+from prosthenv.params import GRAVITY, BodyModel
+
+CONTACT_NAMES = ("l_heel", "l_toe", "p_heel", "p_toe")
+"""Order of the contact points in every per-contact array."""
+
+
+@dataclass
+class ContactState:
+    """Contacts at the current state: which points touch, and the foot wrenches on the ground."""
+
+    active: np.ndarray  # (4,) bool, CONTACT_NAMES order
+    force: np.ndarray  # (4, 2) world (x, z) contact force on each point [N]
+    other: bool  # a non-foot geom touches the ground (a fall)
+
+
+class WalkerSim:
+    """Owns ``MjModel``/``MjData`` of one walker and exposes what controllers and the env need."""
+
+    def __init__(self, body_model: BodyModel, timestep: float = 0.001, **model_kwargs) -> None:
+        self.body_model = body_model
+        self.model = build_model(body_model, timestep=timestep, **model_kwargs)
+        check_layout(self.model)
+        self.data = mujoco.MjData(self.model)
+        m = self.model
+        gid = lambda n: mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, n)  # noqa: E731
+        self.contact_geoms = np.array([gid(n) for n in CONTACT_NAMES])
+        self.contact_body = m.geom_bodyid[self.contact_geoms]
+        self.ground_geom = gid("ground")
+        self._geom_to_contact = -np.ones(m.ngeom, dtype=int)
+        self._geom_to_contact[self.contact_geoms] = np.arange(4)
+        self.total_mass = float(np.sum(m.body_mass))
+        self.weight = self.total_mass * GRAVITY
+        self.socket_site = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, "socket")
+        self.ankle_site = {n: mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, f"{n}_ankle")
+                           for n in ("l_foot", "p_foot")}
+        self.torso_body = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "torso")
+        sid = lambda n: m.sensor_adr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SENSOR, n)]  # noqa: E731
+        self.sensor_adr = {n: sid(n) for n in ("socket_force", "socket_torque", "socket_acc", "socket_gyro")}
+        self._jac = np.zeros((3, m.nv))
+        self._jacdot = np.zeros((3, m.nv))
+        self._f6 = np.zeros(6)
+        self.M = np.zeros((m.nv, m.nv))
+        assert tuple(mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_ACTUATOR, i) for i in range(m.nu)) == ACTUATED_JOINTS
+
+    # -- state ---------------------------------------------------------------------------------
+    @property
+    def qpos(self) -> np.ndarray:
+        return self.data.qpos
+
+    @property
+    def qvel(self) -> np.ndarray:
+        return self.data.qvel
+
+    def set_state(self, qpos: np.ndarray, qvel: np.ndarray) -> None:
+        mujoco.mj_resetData(self.model, self.data)
+        self.data.qpos[:] = qpos
+        self.data.qvel[:] = qvel
+        mujoco.mj_forward(self.model, self.data)
+
+    # -- stepping ------------------------------------------------------------------------------
+    def begin_step(self) -> None:
+        """Bring kinematics, M, bias forces and contacts up to date with the current state."""
+        mujoco.mj_step1(self.model, self.data)
+
+    def finish_step(self, ctrl: np.ndarray, n_substeps: int, substep_hook=None) -> None:
+        """Apply actuator torques ``ctrl`` (ACTUATED_JOINTS order) and integrate ``n_substeps`` steps."""
+        d = self.data
+        d.ctrl[:] = ctrl
+        mujoco.mj_step2(self.model, d)
+        for _ in range(n_substeps - 1):
+            if substep_hook is not None:
+                substep_hook()
+            mujoco.mj_step(self.model, d)
+
+    # -- quantities (valid after begin_step / mj_forward) --------------------------------------
+    def mass_matrix(self) -> np.ndarray:
+        mujoco.mj_fullM(self.model, self.data, self.M)
+        return self.M
+
+    def point_jacobian(self, k: int) -> tuple[np.ndarray, np.ndarray]:
+        """(2×nv Jacobian, 2-vector J̇q̇) of contact point k in world x–z."""
+        g = self.contact_geoms[k]
+        p = self.data.geom_xpos[g]
+        b = int(self.contact_body[k])
+        mujoco.mj_jac(self.model, self.data, self._jac, None, p, b)
+        mujoco.mj_jacDot(self.model, self.data, self._jacdot, None, p, b)
+        J = self._jac[[0, 2]].copy()
+        return J, self._jacdot[[0, 2]] @ self.data.qvel
+
+    def contact_point_pos(self) -> np.ndarray:
+        """(4, 2) world x–z of the contact-sphere centres."""
+        return self.data.geom_xpos[self.contact_geoms][:, [0, 2]]
+
+    def contacts(self) -> ContactState:
+        """Active contact points and their ground-reaction forces (world frame)."""
+        m, d = self.model, self.data
+        active = np.zeros(4, dtype=bool)
+        force = np.zeros((4, 2))
+        other = False
+        f6 = self._f6
+        for i in range(d.ncon):
+            c = d.contact[i]
+            g1, g2 = c.geom[0], c.geom[1]
+            g = g2 if g1 == self.ground_geom else g1
+            k = self._geom_to_contact[g]
+            if k < 0:
+                if c.dist < 0.0:
+                    other = True
+                continue
+            mujoco.mj_contactForce(m, d, i, f6)
+            # f6 is in the contact frame (normal first); rotate to world. frame rows = axes.
+            fw = c.frame.reshape(3, 3).T @ f6[:3]
+            if g1 != self.ground_geom:  # force on geom2 by geom1 convention: make it "ground on foot"
+                fw = -fw
+            if fw[2] > 0.0:
+                active[k] = True
+            force[k] += fw[[0, 2]]
+        return ContactState(active, force, other)
+
+    def com(self) -> tuple[np.ndarray, np.ndarray]:
+        """Whole-body centre of mass position and velocity (x, z)."""
+        d = self.data
+        mujoco.mj_jacSubtreeCom(self.model, d, self._jac, self.torso_body)
+        v = self._jac @ d.qvel
+        p = d.subtree_com[self.torso_body]
+        return p[[0, 2]].copy(), v[[0, 2]]
+
+    def com_jacobian(self) -> np.ndarray:
+        mujoco.mj_jacSubtreeCom(self.model, self.data, self._jac, self.torso_body)
+        return self._jac[[0, 2]].copy()
+
+    def socket_wrench(self) -> np.ndarray:
+        """Load-cell wrench (Fx, Fz, My) in the socket frame: force/torque of the residual limb on
+        the prosthesis, as MuJoCo's site force/torque sensors report it (child-on-parent sign)."""
+        s, a = self.data.sensordata, self.sensor_adr
+        f, t = s[a["socket_force"]:a["socket_force"] + 3], s[a["socket_torque"]:a["socket_torque"] + 3]
+        return np.array([f[0], f[2], t[1]])
+
+    def socket_imu(self) -> np.ndarray:
+        """(pitch, pitch rate, acc_x, acc_z) of the socket frame; acc is specific force in the frame."""
+        q = self.data.qpos
+        s, a = self.data.sensordata, self.sensor_adr
+        acc = s[a["socket_acc"]:a["socket_acc"] + 3]
+        gyro = s[a["socket_gyro"]:a["socket_gyro"] + 3]
+        return np.array([q[2] - q[6], gyro[1], acc[0], acc[2]])
+
+    def foot_load(self, contacts: ContactState, foot: str = "p") -> tuple[float, float]:
+        """Insole reading of a foot: vertical ground force [N] and pitch moment about the ankle [N·m]
+        (positive = dorsiflexing, i.e. the ground pushes the toe up, as in push-off)."""
+        ks = (2, 3) if foot == "p" else (0, 1)
+        ankle = self.data.site_xpos[self.ankle_site["p_foot" if foot == "p" else "l_foot"]][[0, 2]]
+        pts = self.contact_point_pos()
+        fz = 0.0
+        my = 0.0
+        for k in ks:
+            f = contacts.force[k]
+            r = pts[k] - ankle
+            r[1] -= 0.02  # force acts at the bottom of the sphere
+            fz += f[1]
+            # moment about +y of r × f in x–z: M_y = r_z f_x − r_x f_z; dorsiflexing = toe up = about −y.
+            my += r[1] * f[0] - r[0] * f[1]
+        return fz, -my
