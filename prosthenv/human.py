@@ -20,6 +20,13 @@ Tasks (``A_i x ≈ b_i``), all with PD feedback on the reference gait:
   * while the sound foot is on the ground, a forward-velocity task on the COM (the human pushes with
     the sound ankle and leg to walk at the target speed).
 
+Phase: the human keeps its own gait phase (:meth:`VirtualHuman.advance_phase`): by default
+driven by hip progression through the reference's kinematic map (state-based, like the thesis's
+eq. 3.27), bounded to 0.6–1.5 × the target cadence, and entrained to the prosthesis heel strikes.
+The sound-side swing foot is controlled in Cartesian space relative to the *ground* (heel and toe
+heights of the reference walk plus a clearance margin), so hip-height errors do not cause early
+touchdowns; the prosthetic toe gets a soft clearance task that only the residual hip can serve.
+
 What the human knows: its own body and the device's inertia (the full model), the ground contacts
 it feels, and the prosthesis torque it *feels* through the socket — the torque the device applied
 during the previous control period (documented "feeling the device" input, one control period of
@@ -84,6 +91,10 @@ class HumanConfig:
     clearance: tuple[float, float, float] = (0.08, 0.15, 0.08)
     # Phase entrainment: fraction of the phase error at a prosthesis heel strike removed per second.
     entrain_rate: float = 8.0
+    #: "time": internal clock at the target cadence; "progression": ṡ = ẋ_hip / X'(s) (state-based),
+    #: bounded to [min_rate, 1.5] × the target cadence.
+    clock: str = "progression"
+    min_rate: float = 0.6
 
 
 class VirtualHuman:
@@ -95,11 +106,11 @@ class VirtualHuman:
         self.cfg = config or HumanConfig()
         self.tau_max = human_torque_limits(sim.body_model.subject)
         self.speed = reference.speed
-        self._build_qp()
         self.reset()
-        self.solver.warm_start(x=np.zeros(NX))
 
     def reset(self, s: float = 0.0) -> None:
+        """Start a new episode at gait phase s (re-creates the QP so episodes are reproducible)."""
+        self._build_qp()
         self.phase = s
         self._phase_error = 0.0
         self.felt_prosthesis_torque = np.zeros(2)
@@ -136,7 +147,9 @@ class VirtualHuman:
         self.solver.setup(P=sp.csc_matrix(P * 1.0 + np.eye(NX)), q=np.zeros(NX),
                           A=sp.csc_matrix(A), l=l, u=u, verbose=False, warm_starting=True,
                           polishing=False, eps_abs=1e-5, eps_rel=1e-5, max_iter=400,
-                          adaptive_rho=True, check_termination=10)
+                          adaptive_rho=True, adaptive_rho_interval=25, check_termination=10)
+        # adaptive_rho_interval must be fixed: its default (0) is derived from measured setup *time*,
+        # which would make trajectories depend on machine load.
         self._big = 1e6
 
     @staticmethod
@@ -155,7 +168,13 @@ class VirtualHuman:
             self._phase_error = (1.0 - f) if f > 0.5 else -f
         corr = self.cfg.entrain_rate * self._phase_error * dt
         self._phase_error -= corr
-        self.phase += max(dt / self.ref.stride_time + corr, 0.2 * dt / self.ref.stride_time)
+        nominal = 1.0 / self.ref.stride_time
+        if self.cfg.clock == "progression":
+            rate = max(self.sim.qvel[0], 0.0) / self.ref.hip(self.phase)[2]
+            rate = min(max(rate, self.cfg.min_rate * nominal), 1.5 * nominal)
+        else:
+            rate = nominal
+        self.phase += max(rate * dt + corr, 0.2 * nominal * dt)
         return self.phase % 1.0
 
     def _swing_heel_task(self, task, s: float, s_dot: float, v_com: float) -> None:
@@ -332,7 +351,7 @@ class VirtualHuman:
         u[NQ + 8:] = ub
 
         self.solver.update(Px=P[self._P_rows, self._P_cols], Ax=A[self._A_rows, self._A_cols], q=qv, l=l, u=u)
-        res = self.solver.solve()
+        res = self.solver.solve(raise_error=False)
         if res.info.status_val not in (1, 2):  # solved / solved inaccurate
             self.qp_failures += 1
             tau = self.last_tau

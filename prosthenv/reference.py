@@ -17,6 +17,14 @@ left (sound) leg runs half a cycle ahead: ``s_left = s + 0.5``. Prosthesis domai
 ``[0, toe_off)`` and swing ``[toe_off, 1)`` with ``toe_off = 0.62`` (Perry's phases, the thesis's
 12/19/19/12 % stance split, Sec. 9.2).
 
+Kinematic consistency (documented adaptation of the data): with rigid model segments in de Leva
+proportions the measured late-swing leg extension puts the swing heel on the ground at ≈ 90 % of
+the cycle, i.e. before the reference heel strike. A late-swing hip flexion offset
+``A · sin²(π (s − 0.75) / 0.25)`` for ``s ∈ [0.75, 1]`` (zero at heel strike) is added, with ``A`` the
+smallest multiple of 1° (≤ 15°) for which the heel of the kinematic reference walk stays at least
+``LATE_SWING_CLEARANCE`` above the ground until 97 % of the cycle. :attr:`GaitReference.hip_offset`
+reports ``A`` (S1: see ``results/``).
+
 Scaling to the subject: angles are scale-free; the stride length comes from the model's own
 kinematics (heel-to-heel distance at double support in the reference pose, ×2) and the stride time
 from the target speed, which by default is scaled with leg length at a constant Froude number
@@ -38,6 +46,7 @@ from prosthenv.params import CONTACT_RADIUS, GRAVITY, BodyModel
 CONDITIONS = ("slow", "comfortable", "fast")
 TOE_OFF = 0.62
 FROUDE = 0.163
+LATE_SWING_CLEARANCE = 0.01  # m
 REF_JOINTS = ("l_hip", "l_knee", "l_ankle", "r_hip", "p_knee", "p_ankle")
 """Order of the joints returned by :meth:`GaitReference.evaluate` (human joints, then prosthesis)."""
 
@@ -100,11 +109,17 @@ class GaitReference:
         self._coef = np.stack([fit_fourier(pct, y, harmonics) for y in (hip, knee, ankle)])  # (3, 2K+1)
         self._k = 2 * np.pi * np.arange(1, harmonics + 1)
         self.sd = {k: data[f"{k}_sd"][:-1] * deg for k in ("hip", "knee", "ankle")}
+        self.hip_offset = 0.0
         self.leg_length = body_model.subject.leg_length
         self.speed = float(speed) if speed is not None else math.sqrt(FROUDE * GRAVITY * self.leg_length)
         if not 0.3 <= self.speed <= 2.5:
             raise ValueError(f"target speed must be in [0.3, 2.5] m/s, got {self.speed}")
         self.stride_length, self.hip_height = self._stride_geometry()
+        for a_deg in range(1, 16):
+            if self._late_swing_clearance() >= LATE_SWING_CLEARANCE:
+                break
+            self.hip_offset = math.radians(a_deg)
+            self.stride_length, self.hip_height = self._stride_geometry()
         self.stride_time = self.stride_length / self.speed
 
     # -- evaluation --------------------------------------------------------------------------
@@ -117,6 +132,13 @@ class GaitReference:
         q = self._coef[:, 0] + c @ a.T + sn @ b.T
         dq = (-sn * self._k) @ a.T + (c * self._k) @ b.T
         d2q = (-c * self._k**2) @ a.T + (-sn * self._k**2) @ b.T
+        if self.hip_offset:
+            w = np.clip((s - 0.75) / 0.25, 0.0, 1.0)
+            on = (w > 0.0) & (w < 1.0)
+            ph = np.pi * w
+            q[..., 0] += self.hip_offset * np.sin(ph) ** 2
+            dq[..., 0] += on * self.hip_offset * np.pi / 0.25 * np.sin(2 * ph)
+            d2q[..., 0] += on * self.hip_offset * 2 * (np.pi / 0.25) ** 2 * np.cos(2 * ph)
         return ReferenceSample(q, dq, d2q)
 
     def evaluate(self, s: float) -> ReferenceSample:
@@ -207,6 +229,11 @@ class GaitReference:
         self._heel_height = heel[:, 1] - CONTACT_RADIUS
         self._toe_height = toe_z - CONTACT_RADIUS
         return grid, hip_x - hip_x[0], hip_z
+
+    def _late_swing_clearance(self) -> float:
+        """Lowest sound-heel height of the kinematic walk while the sound leg is in 80–97 % of its cycle."""
+        m = (self._grid > 0.30) & (self._grid < 0.47)
+        return float(self._heel_height[m].min())
 
     def _stride_geometry(self) -> tuple[float, float]:
         """Stride length and mean hip height from the kinematic walk of the reference pose."""

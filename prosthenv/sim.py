@@ -110,8 +110,14 @@ class WalkerSim:
         """(4, 2) world x–z of the contact-sphere centres."""
         return self.data.geom_xpos[self.contact_geoms][:, [0, 2]]
 
-    def contacts(self) -> ContactState:
-        """Active contact points and their ground-reaction forces (world frame)."""
+    def contacts(self, forces: bool = True) -> ContactState:
+        """Active contact points and their ground-reaction forces (world frame).
+
+        A point is active when its sphere touches or penetrates the ground (geometry, always
+        current). Forces come from the constraint solver and are only consistent with the contact
+        list after a full ``mj_step``/``mj_forward`` — *not* right after ``mj_step1`` (the solver has
+        not run yet for the new contact set); pass ``forces=False`` there.
+        """
         m, d = self.model, self.data
         active = np.zeros(4, dtype=bool)
         force = np.zeros((4, 2))
@@ -126,13 +132,15 @@ class WalkerSim:
                 if c.dist < 0.0:
                     other = True
                 continue
+            if c.dist <= 0.0:
+                active[k] = True
+            if not forces:
+                continue
             mujoco.mj_contactForce(m, d, i, f6)
             # f6 is in the contact frame (normal first); rotate to world. frame rows = axes.
             fw = c.frame.reshape(3, 3).T @ f6[:3]
             if g1 != self.ground_geom:  # force on geom2 by geom1 convention: make it "ground on foot"
                 fw = -fw
-            if fw[2] > 0.0:
-                active[k] = True
             force[k] += fw[[0, 2]]
         return ContactState(active, force, other)
 

@@ -1,0 +1,43 @@
+"""Baseline prosthesis controllers as policies (installed as ``prosthenv.baselines``).
+
+Every policy follows the SB3-style protocol
+``predict(observation, state=None, episode_start=None, deterministic=True) -> (action, state)`` and is
+built from the env it runs in with :func:`make_policy`. A policy reads only the observation (what the
+prosthesis measures) plus its own model/configuration — never the simulator's internals.
+"""
+
+from __future__ import annotations
+
+from typing import Callable
+
+import gymnasium as gym
+
+from prosthenv.baselines.base import Policy
+from prosthenv.baselines.passive import PassivePolicy
+from prosthenv.baselines.pd import PDConfig, PDPolicy
+
+_REGISTRY: dict[str, Callable[[gym.Env], Policy]] = {
+    "passive": PassivePolicy,
+    "pd": PDPolicy,
+}
+
+
+def register_policy(name: str, factory: Callable[[gym.Env], Policy]) -> None:
+    """Add a policy factory ``factory(env) -> Policy`` under ``name``."""
+    if name in _REGISTRY:
+        raise ValueError(f"policy {name!r} is already registered")
+    _REGISTRY[name] = factory
+
+
+def list_policies() -> list[str]:
+    return sorted(_REGISTRY)
+
+
+def make_policy(name: str, env: gym.Env) -> Policy:
+    """Build the registered policy ``name`` for ``env``."""
+    if name not in _REGISTRY:
+        raise ValueError(f"unknown policy {name!r}; registered: {list_policies()}")
+    return _REGISTRY[name](env)
+
+
+__all__ = ["Policy", "PDConfig", "PDPolicy", "PassivePolicy", "make_policy", "list_policies", "register_policy"]

@@ -1,0 +1,56 @@
+"""``pd``: PD tracking of the prosthesis reference — the thesis's "PD control" baseline (Sec. 3.9).
+
+``u_j = K_p,j(domain) · (q_j^d(s) − q_j) + K_d,j(domain) · (q̇_j^d(s) − q̇_j)`` for j ∈ {knee, ankle},
+with the desired angle and velocity at the estimated phase s taken from the observation (the device
+computes them from its own phase estimate) and domain-dependent gains. The thesis gives no gains;
+ours (below) were chosen for the AMPRO3-like device (reflected inertia ≈ 0.14 / 0.31 kg·m²):
+swing gains give a ≈ 4 Hz knee bandwidth, stance gains hold the loaded knee within a few degrees.
+No gravity compensation or feedforward (the thesis's PD is "traditional").
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+from prosthenv.envs.observation import index
+
+
+@dataclass(frozen=True)
+class PDConfig:
+    """Gains per domain: (knee, ankle) in N·m/rad and N·m·s/rad."""
+
+    kp_stance: tuple[float, float] = (1500.0, 1200.0)
+    kd_stance: tuple[float, float] = (30.0, 25.0)
+    kp_swing: tuple[float, float] = (250.0, 150.0)
+    kd_swing: tuple[float, float] = (12.0, 6.0)
+
+
+class PDPolicy:
+    """Stateless PD tracking; parameters in :class:`PDConfig`."""
+
+    def __init__(self, env: gym.Env, config: PDConfig | None = None) -> None:
+        self.config = config or PDConfig()
+        mode = getattr(env.unwrapped, "obs_mode", "prosthesis")
+        self._i_q = [index("knee_angle", mode), index("ankle_angle", mode)]
+        self._i_v = [index("knee_velocity", mode), index("ankle_velocity", mode)]
+        self._i_qd = [index("knee_desired", mode), index("ankle_desired", mode)]
+        self._i_vd = [index("knee_desired_velocity", mode), index("ankle_desired_velocity", mode)]
+        self._i_dom = index("domain", mode)
+        c = self.config
+        self._gains = {True: (np.array(c.kp_stance), np.array(c.kd_stance)),
+                       False: (np.array(c.kp_swing), np.array(c.kd_swing))}
+        self._low, self._high = env.action_space.low, env.action_space.high
+
+    def reset(self) -> None:
+        pass
+
+    def predict(self, observation: np.ndarray, state: Any = None, episode_start: Any = None,
+                deterministic: bool = True) -> tuple[np.ndarray, Any]:
+        o = np.asarray(observation, dtype=np.float64)
+        kp, kd = self._gains[bool(o[self._i_dom] > 0.5)]
+        u = kp * (o[self._i_qd] - o[self._i_q]) + kd * (o[self._i_vd] - o[self._i_v])
+        return np.clip(u, self._low, self._high).astype(np.float32), state

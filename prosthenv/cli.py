@@ -1,0 +1,77 @@
+"""``prosthenv`` command line: ``prosthenv evaluate ...``, ``prosthenv list``."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+
+import gymnasium as gym
+
+
+def _cmd_list(args: argparse.Namespace) -> int:
+    import prosthenv
+    from prosthenv.baselines import list_policies
+
+    print("environments:", ", ".join(prosthenv.ENV_IDS))
+    print("policies:    ", ", ".join(list_policies()))
+    return 0
+
+
+def _cmd_evaluate(args: argparse.Namespace) -> int:
+    import prosthenv
+    from prosthenv.baselines import list_policies
+    from prosthenv.evaluate import evaluate, write_json
+
+    if args.policy not in list_policies():
+        print(f"error: unknown policy {args.policy!r}; allowed: {', '.join(list_policies())}", file=sys.stderr)
+        return 2
+    if args.env not in gym.registry or not args.env.startswith("prosthenv/"):
+        print(f"error: unknown env id {args.env!r}; allowed: {', '.join(prosthenv.ENV_IDS)}", file=sys.stderr)
+        return 2
+    try:
+        kwargs = json.loads(args.env_kwargs) if args.env_kwargs else {}
+        if not isinstance(kwargs, dict):
+            raise ValueError("must be a JSON object")
+    except (json.JSONDecodeError, ValueError) as exc:
+        print(f"error: --env-kwargs must be a JSON object, e.g. '{{\"subject\": \"S2\"}}' ({exc})", file=sys.stderr)
+        return 2
+    if args.episodes < 1 or args.strides < 1:
+        print("error: --episodes and --strides must be >= 1", file=sys.stderr)
+        return 2
+    try:
+        doc = evaluate(args.policy, args.env, kwargs, args.episodes, args.strides, args.seed, progress=True)
+    except (TypeError, ValueError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    s = doc["summary"]
+    fmt = lambda v: "n/a" if v is None else f"{v:.4f}"  # noqa: E731
+    print(f"{args.policy} on {args.env} {kwargs}: fall_rate={s['fall_rate']:.2f} strides_mean={s['strides_mean']:.1f} "
+          f"rmse_knee={fmt(s['rmse_knee'])} rad rmse_ankle={fmt(s['rmse_ankle'])} rad "
+          f"speed={fmt(s['speed_mps'])} m/s (target {doc['target_speed_mps']:.3f})")
+    if args.out:
+        write_json(doc, args.out)
+        print(f"wrote {args.out}")
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="prosthenv", description="Prosthesis-control benchmark.")
+    sub = parser.add_subparsers(dest="command", required=True)
+    p = sub.add_parser("evaluate", help="run seeded episodes of a policy and write one JSON document")
+    p.add_argument("--policy", required=True, help="registered policy name (see `prosthenv list`)")
+    p.add_argument("--env", default="prosthenv/TransfemoralWalk-v0", help="environment id")
+    p.add_argument("--env-kwargs", default="", help="JSON object of gymnasium.make kwargs")
+    p.add_argument("--episodes", type=int, default=5)
+    p.add_argument("--strides", type=int, default=100, help="max strides per episode")
+    p.add_argument("--seed", type=int, default=0, help="episode i is seeded seed + i")
+    p.add_argument("--out", default="", help="output JSON file")
+    p.set_defaults(func=_cmd_evaluate)
+    p = sub.add_parser("list", help="list environments and policies")
+    p.set_defaults(func=_cmd_list)
+    args = parser.parse_args(argv)
+    return args.func(args)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,230 @@
+"""``prosthenv/TransfemoralWalk-v0``: a virtual amputee walks on whatever the prosthesis does.
+
+## Description
+A planar (sagittal) human–prosthesis walker in MuJoCo: head–arms–trunk with an unactuated floating
+base at the hips, a sound left leg (hip, knee, ankle), a residual right thigh (hip) rigidly attached
+to an AMPRO3-like powered knee–ankle prosthesis. A built-in virtual human
+(:mod:`prosthenv.human`, a whole-body inverse-dynamics QP) drives the four human joints every
+control step to walk at a target speed while keeping balance; **the agent controls only the
+prosthesis knee and ankle torques**. A dead or badly-controlled device makes the person fall.
+
+## Action space
+``Box(-τ_max, τ_max, (2,), float32)``: prosthesis [knee, ankle] torque in N·m, bounded by the
+torque limits (≈ 120 / 175 N·m: motor 1 N·m × 120:1 / 175:1). Out-of-range actions are clipped
+(and counted in ``info["clipped"]``); NaN/inf actions raise ``ValueError``. Agents should rescale
+(e.g. ``gymnasium.wrappers.RescaleAction``). Positive = knee flexion / ankle dorsiflexion.
+
+## Observation space
+``Box(-inf, inf, (19,), float32)`` by default (``obs_mode="prosthesis"``), field names and units in
+:data:`prosthenv.envs.observation.PROSTHESIS_FIELDS`:
+
+| idx | field | unit |
+|---|---|---|
+| 0–3 | knee, ankle angle; knee, ankle velocity (encoders) | rad, rad/s |
+| 4–7 | socket IMU: pitch, pitch rate, specific force x, z (socket frame) | rad, rad/s, m/s² |
+| 8–10 | socket load cell: Fx, Fz, My (socket frame) | N, N, N·m |
+| 11–12 | insole: vertical ground force, pitch moment about the ankle | N, N·m |
+| 13–14 | phase estimate s ∈ [0, 1], domain (1 stance / 0 swing) | – |
+| 15–18 | desired knee, ankle angle and velocity at s | rad, rad/s |
+
+``obs_mode="full"`` appends the privileged state (22 entries,
+:data:`~prosthenv.envs.observation.FULL_EXTRA_FIELDS`).
+
+## Rewards (every term also in ``info["reward_terms"]``)
+``r = w_track · exp(-(e_knee² + e_ankle²) / σ²) + w_alive − w_effort · Σ (τ_i / τ_max,i)²``,
+``e`` the tracking error against the reference at the estimated phase, σ = 0.1 rad; defaults
+``w_track = 1, w_alive = 1, w_effort = 0.1`` (kwarg ``reward_weights``).
+
+## Termination and truncation
+``terminated`` on a fall: hip below 60 % of the reference hip height, trunk pitched more than 0.7 rad,
+or any body other than the feet touching the ground. ``truncated`` after ``max_strides`` completed
+strides (prosthesis heel strike to the next) or ``max_time`` seconds.
+
+## Info
+``phase``, ``domain`` ("stance"/"swing"), ``desired`` and ``actual`` prosthesis angles (rad),
+``fall``, ``strides``, ``reward_terms``, ``clipped`` (count this episode), ``torque`` (applied),
+``time``, ``hip_x``, ``grf_z`` (total vertical ground force, N), ``weight`` (N), ``human_phase``,
+``event`` ("heel_strike"/"toe_off"/"").
+
+## Arguments (all ``gymnasium.make`` kwargs)
+``subject`` ("S1", "S2" or a dict height/mass/sex), ``speed`` (m/s, default Froude-scaled ≈ 1.2),
+``max_strides`` (100), ``max_time`` (s, default from the stride time), ``control_hz`` (200),
+``physics_hz`` (1000), ``obs_mode`` ("prosthesis"|"full"), ``reward_weights`` (dict),
+``init_noise`` (0.02: uniform initial-state perturbation scale), ``render_mode`` ("rgb_array"),
+``width``/``height`` of renders.
+
+## Version history
+* v0: first release (flat ground).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import gymnasium as gym
+import mujoco
+import numpy as np
+
+from prosthenv.envs.observation import OBS_MODES
+from prosthenv.human import HumanConfig, VirtualHuman
+from prosthenv.initial import reference_state
+from prosthenv.params import Prosthesis, build_body, make_subject
+from prosthenv.phase import STANCE, PhaseEstimator
+from prosthenv.reference import GaitReference
+from prosthenv.sim import WalkerSim
+
+DEFAULT_REWARD_WEIGHTS = {"track": 1.0, "alive": 1.0, "effort": 0.1}
+START_PHASE = 0.8  # start in prosthesis mid-swing, sound foot flat in mid-stance
+TRACK_SIGMA = 0.1
+
+
+class TransfemoralWalkEnv(gym.Env):
+    """See the module docstring (it is this environment's documentation)."""
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 50}
+
+    def __init__(self, subject: str | dict = "S1", speed: float | None = None, max_strides: int = 100,
+                 max_time: float | None = None, control_hz: float = 200.0, physics_hz: float = 1000.0,
+                 obs_mode: str = "prosthesis", reward_weights: dict | None = None, init_noise: float = 0.02,
+                 render_mode: str | None = None, width: int = 640, height: int = 480,
+                 human_config: HumanConfig | None = None) -> None:
+        if obs_mode not in OBS_MODES:
+            raise ValueError(f"unknown obs_mode {obs_mode!r}; allowed: {sorted(OBS_MODES)}")
+        if render_mode not in (None, "rgb_array"):
+            raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
+        ratio = physics_hz / control_hz
+        if control_hz <= 0 or physics_hz <= 0 or abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
+            raise ValueError(f"physics_hz ({physics_hz}) must be a positive integer multiple of control_hz ({control_hz})")
+        if not (isinstance(max_strides, int) and max_strides >= 1):
+            raise ValueError(f"max_strides must be a positive int, got {max_strides!r}")
+        weights = dict(DEFAULT_REWARD_WEIGHTS)
+        for k, v in (reward_weights or {}).items():
+            if k not in weights:
+                raise ValueError(f"unknown reward weight {k!r}; allowed: {sorted(weights)}")
+            weights[k] = float(v)
+        self.reward_weights = weights
+        self.subject = make_subject(subject)
+        self.body_model = build_body(self.subject, Prosthesis())
+        self.sim = WalkerSim(self.body_model, timestep=1.0 / physics_hz)
+        self.reference = GaitReference(self.body_model, speed=speed)
+        self.human = VirtualHuman(self.sim, self.reference, human_config)
+        self.phase = PhaseEstimator(self.reference.phase_at, self.reference.toe_off, self.sim.weight)
+        self.n_substeps = int(round(ratio))
+        self.dt = 1.0 / control_hz
+        self.max_strides = max_strides
+        self.max_time = max_time if max_time is not None else 1.5 * (max_strides + 1) * self.reference.stride_time
+        self.obs_mode = obs_mode
+        self.init_noise = float(init_noise)
+        self.torque_limit = self.body_model.prosthesis.torque_limit.astype(np.float64)
+        self.action_space = gym.spaces.Box(-self.torque_limit.astype(np.float32), self.torque_limit.astype(np.float32),
+                                           dtype=np.float32)
+        n = len(OBS_MODES[obs_mode])
+        self.observation_space = gym.spaces.Box(-np.inf, np.inf, (n,), dtype=np.float32)
+        self.render_mode = render_mode
+        self._width, self._height = width, height
+        self._renderer: mujoco.Renderer | None = None
+        self._fall_height = 0.6 * self.reference.hip_height
+        self._last_action = np.zeros(2)
+        self._contacts = None
+
+    # -- gymnasium API ---------------------------------------------------------------------------
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        super().reset(seed=seed)
+        ref = self.reference
+        q, qd = reference_state(self.sim, ref, START_PHASE, rng=self.np_random, noise=self.init_noise)
+        s_start = ref.toe_off if START_PHASE >= ref.toe_off else 0.0
+        self.phase.reset(START_PHASE, q[0], ref.hip(START_PHASE)[0] - ref.hip(s_start)[0])
+        self.human.reset(START_PHASE)
+        self._last_action = np.zeros(2)
+        self._clipped = 0
+        self._time = 0.0
+        self._x0 = float(q[0])
+        self._contacts = self.sim.contacts()
+        obs = self._observation()
+        return obs, self._info(fall=False, terms={k: 0.0 for k in ("track", "alive", "effort")})
+
+    def step(self, action):
+        a = np.asarray(action, dtype=np.float64).reshape(-1)
+        if a.shape != (2,):
+            raise ValueError(f"action must have shape (2,) = [knee, ankle] torque in N·m, got shape {np.shape(action)}")
+        if not np.all(np.isfinite(a)):
+            raise ValueError(f"action must be finite (no NaN/inf), got {a.tolist()}")
+        clipped = np.clip(a, -self.torque_limit, self.torque_limit)
+        if np.any(clipped != a):
+            self._clipped += 1
+        sim = self.sim
+        sim.begin_step()
+        contacts = sim.contacts(forces=False)
+        hs = self.phase.event == "heel_strike"
+        self.human.advance_phase(self.dt, hs)
+        self.human.felt_prosthesis_torque = self._last_action
+        tau_h = self.human.torques(contacts)
+        sim.finish_step(np.concatenate([tau_h, clipped]), self.n_substeps)
+        self._last_action = clipped
+        self._time += self.dt
+
+        self._contacts = sim.contacts()
+        fz, _ = sim.foot_load(self._contacts, "p")
+        self.phase.update(float(sim.qpos[0]), fz)
+
+        q = sim.qpos
+        fall = bool(not np.all(np.isfinite(q)) or q[1] < self._fall_height or abs(q[2]) > 0.7
+                    or self._contacts.other)
+        obs = self._observation()
+        e = obs[13 + 2:13 + 4] - obs[0:2]
+        w = self.reward_weights
+        terms = {
+            "track": w["track"] * math.exp(-float(e @ e) / TRACK_SIGMA**2),
+            "alive": w["alive"],
+            "effort": -w["effort"] * float(np.sum((clipped / self.torque_limit) ** 2)),
+        }
+        reward = float(sum(terms.values())) if not fall else terms["effort"]
+        truncated = bool(not fall and (self.strides >= self.max_strides or self._time >= self.max_time - 1e-9))
+        return obs, reward, fall, truncated, self._info(fall, terms)
+
+    # -- helpers ---------------------------------------------------------------------------------
+    @property
+    def strides(self) -> int:
+        """Completed prosthesis strides (heel strike to heel strike) this episode."""
+        return max(self.phase.heel_strikes - 1, 0)
+
+    def _observation(self) -> np.ndarray:
+        sim, ph, ref = self.sim, self.phase, self.reference
+        q, v = sim.qpos, sim.qvel
+        fz, my = sim.foot_load(self._contacts, "p")
+        s = ph.s
+        r = ref.leg(s % 1.0)
+        s_dot = max(float(v[0]), 0.0) / ref.hip(s)[2]
+        obs = [q[7], q[8], v[7], v[8], *sim.socket_imu(), *sim.socket_wrench(), fz, my, s,
+               float(ph.domain == STANCE), r.q[1], r.q[2], r.dq_ds[1] * s_dot, r.dq_ds[2] * s_dot]
+        if self.obs_mode == "full":
+            obs += [*q[1:], *v, *self._contacts.active.astype(float), self.human.phase % 1.0]
+        return np.asarray(obs, dtype=np.float32)
+
+    def _info(self, fall: bool, terms: dict[str, float]) -> dict[str, Any]:
+        sim, ph = self.sim, self.phase
+        desired = self.reference.prosthesis(ph.s)
+        grf = float(self._contacts.force[:, 1].sum())
+        return {
+            "phase": float(ph.s), "domain": "stance" if ph.domain == STANCE else "swing",
+            "desired": desired.astype(float), "actual": sim.qpos[7:9].copy(), "fall": fall,
+            "strides": self.strides, "reward_terms": terms, "clipped": self._clipped,
+            "torque": self._last_action.copy(), "time": self._time, "hip_x": float(sim.qpos[0]),
+            "distance": float(sim.qpos[0]) - self._x0, "grf_z": grf, "weight": sim.weight,
+            "human_phase": float(self.human.phase % 1.0), "event": ph.event,
+            "qp_failures": self.human.qp_failures,
+        }
+
+    def render(self):
+        if self.render_mode != "rgb_array":
+            return None
+        if self._renderer is None:
+            self._renderer = mujoco.Renderer(self.sim.model, self._height, self._width)
+        self._renderer.update_scene(self.sim.data, camera="side")
+        return self._renderer.render()
+
+    def close(self) -> None:
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None

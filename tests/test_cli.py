@@ -1,0 +1,34 @@
+import json
+import subprocess
+import sys
+
+
+def _run(*args):
+    return subprocess.run([sys.executable, "-m", "prosthenv.cli", *args], capture_output=True, text=True)
+
+
+def test_evaluate_writes_json(tmp_path):
+    out = tmp_path / "run.json"
+    r = _run("evaluate", "--policy", "passive", "--episodes", "2", "--strides", "2", "--seed", "7", "--out", str(out))
+    assert r.returncode == 0, r.stderr
+    doc = json.loads(out.read_text())
+    for key in ("policy", "env_id", "env_kwargs", "seeds", "versions", "episodes", "summary"):
+        assert key in doc
+    assert doc["seeds"] == [7, 8]
+    ep = doc["episodes"][0]
+    for key in ("seed", "fell", "strides", "duration_s", "distance_m", "rmse"):
+        assert key in ep
+    assert set(ep["rmse"]) == {"knee", "ankle"} and set(ep["rmse"]["knee"]) == {"stance", "swing", "all"}
+    for key in ("fall_rate", "strides_mean", "rmse_knee", "rmse_ankle"):
+        assert key in doc["summary"]
+    assert {"python", "prosthenv", "mujoco", "gymnasium"} <= set(doc["versions"])
+
+
+def test_evaluate_errors(tmp_path):
+    out = tmp_path / "x.json"
+    for args in (["--policy", "nope"], ["--policy", "pd", "--env", "Nope-v0"],
+                 ["--policy", "pd", "--env-kwargs", "{bad json"], ["--policy", "pd", "--env-kwargs", "[1]"],
+                 ["--policy", "pd", "--env-kwargs", '{"subject": "S9"}']):
+        r = _run("evaluate", *args, "--episodes", "1", "--strides", "1", "--out", str(out))
+        assert r.returncode != 0 and "error" in r.stderr.lower(), args
+        assert not out.exists()

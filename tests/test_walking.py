@@ -1,0 +1,27 @@
+"""The benchmark tells a working prosthesis from a dead one."""
+
+import pytest
+
+from prosthenv.evaluate import evaluate
+
+
+def test_passive_falls_quickly():
+    doc = evaluate("passive", "prosthenv/TransfemoralWalk-v0", {}, episodes=5, strides=10, seed=0)
+    falls_within_10 = [e["fell"] and e["strides"] < 10 for e in doc["episodes"]]
+    assert sum(falls_within_10) >= 4
+
+
+def test_pd_walks_several_strides_and_beats_passive():
+    pd = evaluate("pd", "prosthenv/TransfemoralWalk-v0", {}, episodes=2, strides=4, seed=0)
+    passive = evaluate("passive", "prosthenv/TransfemoralWalk-v0", {}, episodes=2, strides=4, seed=0)
+    assert pd["summary"]["strides_mean"] > passive["summary"]["strides_mean"]
+    assert pd["summary"]["rmse_knee"] < passive["summary"]["rmse_knee"]
+    assert pd["summary"]["strides_mean"] >= 3
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("subject", ["S1", "S2"])
+def test_pd_walks_100_strides(subject):
+    doc = evaluate("pd", "prosthenv/TransfemoralWalk-v0", {"subject": subject}, episodes=5, strides=100, seed=0)
+    assert doc["summary"]["fall_rate"] == 0.0
+    assert abs(doc["summary"]["speed_mps"] / doc["target_speed_mps"] - 1.0) <= 0.10
