@@ -4,7 +4,10 @@
 with the desired angle and velocity at the estimated phase s taken from the observation (the device
 computes them from its own phase estimate) and domain-dependent gains. The thesis gives no gains;
 ours (below) were chosen for the AMPRO3-like device (reflected inertia ≈ 0.14 / 0.31 kg·m²):
-swing gains give a ≈ 4 Hz knee bandwidth, stance gains hold the loaded knee within a few degrees.
+swing gains give a ≈ 4 Hz knee bandwidth, the stance knee gain holds the loaded knee within a few
+degrees, and the stance ankle is deliberately soft (400 N·m/rad): with the state-based phase a stiff
+ankle (≥ 800) turned the late-stance plantarflexion reference into an over-strong push-off that drove
+the walker 25–40 % above the target speed and into falls (measured, see results/STATUS.md).
 No gravity compensation or feedforward (the thesis's PD is "traditional").
 """
 
@@ -23,8 +26,8 @@ from prosthenv.envs.observation import index
 class PDConfig:
     """Gains per domain: (knee, ankle) in N·m/rad and N·m·s/rad."""
 
-    kp_stance: tuple[float, float] = (1500.0, 1200.0)
-    kd_stance: tuple[float, float] = (30.0, 25.0)
+    kp_stance: tuple[float, float] = (1500.0, 400.0)
+    kd_stance: tuple[float, float] = (30.0, 10.0)
     kp_swing: tuple[float, float] = (250.0, 150.0)
     kd_swing: tuple[float, float] = (12.0, 6.0)
 

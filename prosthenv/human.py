@@ -95,6 +95,7 @@ class HumanConfig:
     #: bounded to [min_rate, 1.5] × the target cadence.
     clock: str = "progression"
     min_rate: float = 0.6
+    max_rate: float = 1.5
 
 
 class VirtualHuman:
@@ -171,7 +172,7 @@ class VirtualHuman:
         nominal = 1.0 / self.ref.stride_time
         if self.cfg.clock == "progression":
             rate = max(self.sim.qvel[0], 0.0) / self.ref.hip(self.phase)[2]
-            rate = min(max(rate, self.cfg.min_rate * nominal), 1.5 * nominal)
+            rate = min(max(rate, self.cfg.min_rate * nominal), self.cfg.max_rate * nominal)
         else:
             rate = nominal
         self.phase += max(rate * dt + corr, 0.2 * nominal * dt)
