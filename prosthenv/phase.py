@@ -40,7 +40,6 @@ class PhaseEstimator:
         self.s_start = 0.0 if self.domain == STANCE else self.toe_off
         self.s = s
         self.x0 = hip_x - progression_since_start
-        self._hint = s
         self.heel_strikes = 0
         self.event = ""
 

@@ -66,7 +66,7 @@ import gymnasium as gym
 import mujoco
 import numpy as np
 
-from prosthenv.envs.observation import OBS_MODES
+from prosthenv.envs.observation import OBS_MODES, index
 from prosthenv.human import HumanConfig, VirtualHuman
 from prosthenv.initial import reference_state
 from prosthenv.params import Prosthesis, build_body, make_subject
@@ -127,6 +127,8 @@ class TransfemoralWalkEnv(gym.Env):
         self._fall_height = 0.6 * self.reference.hip_height
         self._last_action = np.zeros(2)
         self._contacts = None
+        self._i_desired = [index("knee_desired"), index("ankle_desired")]
+        self._i_actual = [index("knee_angle"), index("ankle_angle")]
 
     # -- gymnasium API ---------------------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: dict | None = None):
@@ -172,7 +174,7 @@ class TransfemoralWalkEnv(gym.Env):
         fall = bool(not np.all(np.isfinite(q)) or q[1] < self._fall_height or abs(q[2]) > 0.7
                     or self._contacts.other)
         obs = self._observation()
-        e = obs[13 + 2:13 + 4] - obs[0:2]
+        e = obs[self._i_desired] - obs[self._i_actual]
         w = self.reward_weights
         terms = {
             "track": w["track"] * math.exp(-float(e @ e) / TRACK_SIGMA**2),
