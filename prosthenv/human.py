@@ -41,7 +41,7 @@ import numpy as np
 import osqp
 import scipy.sparse as sp
 
-from prosthenv.params import human_torque_limits
+from prosthenv.params import CONTACT_RADIUS, human_torque_limits
 from prosthenv.reference import GaitReference
 from prosthenv.sim import WalkerSim
 
@@ -80,7 +80,6 @@ class HumanConfig:
     foot_kd: float = 35.0
     w_pros_toe: float = 2.0
     heel_clearance: float = 0.03  # m, extra heel height mid-swing above the reference
-    fp_kd: float = 0.0  # rad per m of COM position error
     fp_max: float = 0.35  # rad, bound on the foot-placement shift
     mu: float = 0.8  # friction coefficient the human assumes
     w_reg_tau: float = 1e-5
@@ -92,7 +91,7 @@ class HumanConfig:
     # Phase entrainment: fraction of the phase error at a prosthesis heel strike removed per second.
     entrain_rate: float = 8.0
     #: "time": internal clock at the target cadence; "progression": ṡ = ẋ_hip / X'(s) (state-based),
-    #: bounded to [min_rate, 1.5] × the target cadence.
+    #: bounded to [min_rate, max_rate] × the target cadence.
     clock: str = "progression"
     min_rate: float = 0.6
     max_rate: float = 1.5
@@ -152,6 +151,8 @@ class VirtualHuman:
         # adaptive_rho_interval must be fixed: its default (0) is derived from measured setup *time*,
         # which would make trajectories depend on machine load.
         self._big = 1e6
+        c = self.cfg
+        self._reg = 2.0 * np.concatenate([np.full(NQ, c.w_reg_qdd), np.full(NU, c.w_reg_tau), np.full(NF, c.w_reg_f)])
 
     @staticmethod
     def _pattern_indices(M: sp.csc_matrix) -> tuple[np.ndarray, np.ndarray]:
@@ -161,9 +162,10 @@ class VirtualHuman:
 
     # -- phase -------------------------------------------------------------------------------
     def advance_phase(self, dt: float, prosthesis_heel_strike: bool) -> float:
-        """The human's own gait phase: an internal clock at the target cadence (``ṡ = 1/T``),
-        entrained to the prosthesis heel strikes it feels (a fraction ``entrain_rate`` of the phase
-        error is removed per second; the clock never runs backwards)."""
+        """The human's own gait phase, entrained to the prosthesis heel strikes it feels (a fraction
+        ``entrain_rate`` of the phase error is removed per second; it never runs backwards). Its rate
+        is set by ``HumanConfig.clock``: hip progression through the reference's map ``X(s)``
+        (default) or the target cadence ``1/T``."""
         if prosthesis_heel_strike:
             f = self.phase % 1.0
             self._phase_error = (1.0 - f) if f > 0.5 else -f
@@ -178,7 +180,7 @@ class VirtualHuman:
         self.phase += max(rate * dt + corr, 0.2 * nominal * dt)
         return self.phase % 1.0
 
-    def _swing_heel_task(self, task, s: float, s_dot: float, v_com: float) -> None:
+    def _swing_heel_task(self, task, jac, s: float, s_dot: float, v_com: float) -> None:
         """Sound-side swing: the heel follows the reference walk's heel path relative to the hip in x
         (plus the foot-placement shift, ramped in over the swing) and relative to the *ground* in z
         (plus a clearance bump), so an early touchdown from a low hip cannot happen."""
@@ -189,27 +191,27 @@ class VirtualHuman:
         shift = float(np.clip(cfg.fp_kx * (v_com - self.speed), -0.15, 0.15)) * u
         bump = cfg.heel_clearance * np.sin(np.pi * u)
         q, v = sim.qpos, sim.qvel
-        J, jdqd = sim.point_jacobian(0)
+        J, jdqd = jac[0]
         p = sim.contact_point_pos()[0]
         pv = J @ v
-        target = np.array([q[0] + x_rel + shift, 0.02 + h + bump])
+        target = np.array([q[0] + x_rel + shift, CONTACT_RADIUS + h + bump])
         target_v = np.array([v[0] + dx_rel * s_dot, dh * s_dot + cfg.heel_clearance * np.pi * np.cos(np.pi * u) * s_dot / (1.0 - self.ref.toe_off)])
         acc = cfg.foot_kp * (target - p) + cfg.foot_kd * (target_v - pv) - jdqd
         for a in range(2):
             row = np.zeros(NX)
             row[:NQ] = J[a]
             task(row, acc[a], cfg.w_foot)
-        self._toe_task(task, 1, s, u, s_dot, cfg.w_foot)
+        self._toe_task(task, jac, 1, s, u, s_dot, cfg.w_foot)
 
-    def _toe_task(self, task, k: int, s_leg_ref: float, u: float, s_dot: float, w: float) -> None:
+    def _toe_task(self, task, jac, k: int, s_leg_ref: float, u: float, s_dot: float, w: float) -> None:
         """Toe of contact point ``k`` follows the reference toe height above the ground + clearance."""
         cfg, sim = self.cfg, self.sim
         h, dh = self.ref.sound_toe(s_leg_ref)
         bump = cfg.heel_clearance * np.sin(np.pi * u)
-        J, jdqd = sim.point_jacobian(k)
+        J, jdqd = jac[k]
         z = sim.contact_point_pos()[k][1]
         zv = J[1] @ sim.qvel
-        acc = cfg.foot_kp * (0.02 + h + bump - z) + cfg.foot_kd * (dh * s_dot - zv) - jdqd[1]
+        acc = cfg.foot_kp * (CONTACT_RADIUS + h + bump - z) + cfg.foot_kd * (dh * s_dot - zv) - jdqd[1]
         row = np.zeros(NX)
         row[:NQ] = J[1]
         task(row, acc, w)
@@ -255,20 +257,22 @@ class VirtualHuman:
 
         left_contact = bool(active[0] or active[1])
         pros_contact = bool(active[2] or active[3])
-        com, com_v = sim.com()
+        Jcom = sim.com_jacobian()
+        com_v = Jcom @ v
+        jac = [sim.point_jacobian(k) for k in range(4)]  # (J, J̇q̇) of every contact point, once
 
         # Foot placement: shift of the swing thigh's world angle.
         fp = cfg.fp_kv * (com_v[0] - self.speed)
         fp = float(np.clip(fp, -cfg.fp_max, cfg.fp_max))
         self.fp_shift = fp
 
-        # Human joints: (dof index in q, index in ref arrays, leg in swing?)
+        # Human joints per leg (dof indices in q; the reference index is dof - 3).
         legs = ((3, 4, 5), (6,))
         if not left_contact:
-            self._swing_heel_task(task, s, s_dot, com_v[0])
+            self._swing_heel_task(task, jac, s, s_dot, com_v[0])
         if not pros_contact:  # clearance of the prosthetic toe: only the residual hip can help
             u = min(max((s - self.ref.toe_off) / (1.0 - self.ref.toe_off), 0.0), 1.0)
-            self._toe_task(task, 3, s + 0.5, u, s_dot, cfg.w_pros_toe)
+            self._toe_task(task, jac, 3, s + 0.5, u, s_dot, cfg.w_pros_toe)
         for dofs, in_contact in zip(legs, (left_contact, pros_contact)):
             for k, dof in enumerate(dofs):
                 i = dof - 3
@@ -293,7 +297,7 @@ class VirtualHuman:
         # Contact points: no acceleration (soft), with damping of residual velocity.
         Jc_all = np.zeros((8, NQ))
         for k in range(4):
-            J, jdqd = sim.point_jacobian(k)
+            J, jdqd = jac[k]
             Jc_all[2 * k:2 * k + 2] = J
             if active[k]:
                 for a in range(2):
@@ -310,7 +314,6 @@ class VirtualHuman:
 
         # Forward speed of the COM while the sound leg can push.
         if left_contact:
-            Jcom = sim.com_jacobian()
             row = np.zeros(NX)
             row[:NQ] = Jcom[0]
             task(row, cfg.speed_gain * (self.speed - com_v[0]), cfg.w_speed)
@@ -321,8 +324,7 @@ class VirtualHuman:
         RW = R * W[:, None]
         P = 2.0 * (R.T @ RW)
         qv = -2.0 * (RW.T @ B)
-        reg = np.concatenate([np.full(NQ, cfg.w_reg_qdd), np.full(NU, cfg.w_reg_tau), np.full(NF, cfg.w_reg_f)])
-        P[np.diag_indices(NX)] += 2.0 * reg
+        P[np.diag_indices(NX)] += self._reg
 
         # Constraints.
         A = self._A

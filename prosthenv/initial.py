@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from prosthenv.params import CONTACT_RADIUS
 from prosthenv.reference import GaitReference
 from prosthenv.sim import WalkerSim
 
@@ -27,15 +28,16 @@ def reference_state(sim: WalkerSim, ref: GaitReference, s: float, speed: float |
         q[2] += rng.uniform(-noise, noise) * 0.5
         qd[3:] += rng.uniform(-noise, noise, 6)
         speed = speed * (1.0 + rng.uniform(-noise, noise))
-    _, _, dx = ref.hip(s)
     qd[0] = speed
     qd[1] = 0.0
     sim.set_state(q, qd)
-    support = (2, 3) if (s % 1.0) < ref.toe_off else (0, 1)
-    leg = np.array([7, 8]) if support[0] == 2 else np.array([3, 4, 5])
+    prosthesis_support = (s % 1.0) < ref.toe_off
+    support = (2, 3) if prosthesis_support else (0, 1)
+    # Joints that keep the support foot still: residual hip + prosthesis, or the sound leg.
+    leg = np.array([6, 7, 8]) if prosthesis_support else np.array([3, 4, 5])
     # Lowest support point on the ground.
     pts = sim.contact_point_pos()
-    q[1] -= min(pts[k][1] for k in support) - 0.02
+    q[1] -= min(pts[k][1] for k in support) - CONTACT_RADIUS
     sim.set_state(q, qd)
     Js, r = [], []
     for k in support:
@@ -43,8 +45,6 @@ def reference_state(sim: WalkerSim, ref: GaitReference, s: float, speed: float |
         Js.append(J)
         r.append(J @ qd)
     Js, r = np.vstack(Js), np.concatenate(r)
-    if support[0] == 2:  # prosthesis support: solve residual hip + prosthesis knee/ankle
-        leg = np.array([6, 7, 8])
     dq = np.linalg.lstsq(Js[:, leg], -r, rcond=None)[0]
     qd[leg] += dq
     sim.set_state(q, qd)

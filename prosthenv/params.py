@@ -318,8 +318,8 @@ def build_body(subject: Subject, prosthesis: Prosthesis | None = None) -> BodyMo
              (Joint("l_knee", "hinge", +1.0, (-5 * deg, 130 * deg)),), length=l_sh),
         Body("l_foot", "l_shank", (0.0, -l_sh), m_ft, foot_com, m_ft * r_ft**2,
              (Joint("l_ankle", "hinge", -1.0, (-40 * deg, 30 * deg)),), length=l_ft),
-        Body("r_thigh", "torso", (0.0, 0.0), m_res, (0.0, -c_res), m_res * (r_th * l_res / l_th) ** 2
-             + 0.0, (Joint("r_hip", "hinge", -1.0, hip_rng),), length=l_res),
+        Body("r_thigh", "torso", (0.0, 0.0), m_res, (0.0, -c_res), m_res * (r_th * l_res / l_th) ** 2,
+             (Joint("r_hip", "hinge", -1.0, hip_rng),), length=l_res),
         # Prosthesis knee unit: rigidly attached at the socket (no joint). Uniform rod (assumed).
         Body("p_thigh", "r_thigh", (0.0, -l_res), m_pt, (0.0, -0.5 * p.adapter_length),
              rod(m_pt, 0.12), (), length=p.adapter_length),

@@ -17,7 +17,7 @@ import mujoco
 import numpy as np
 
 from prosthenv.model.mujoco_model import ACTUATED_JOINTS, build_model, check_layout
-from prosthenv.params import GRAVITY, BodyModel
+from prosthenv.params import CONTACT_RADIUS, GRAVITY, BodyModel
 
 CONTACT_NAMES = ("l_heel", "l_toe", "p_heel", "p_toe")
 """Order of the contact points in every per-contact array."""
@@ -144,15 +144,8 @@ class WalkerSim:
             force[k] += fw[[0, 2]]
         return ContactState(active, force, other)
 
-    def com(self) -> tuple[np.ndarray, np.ndarray]:
-        """Whole-body centre of mass position and velocity (x, z)."""
-        d = self.data
-        mujoco.mj_jacSubtreeCom(self.model, d, self._jac, self.torso_body)
-        v = self._jac @ d.qvel
-        p = d.subtree_com[self.torso_body]
-        return p[[0, 2]].copy(), v[[0, 2]]
-
     def com_jacobian(self) -> np.ndarray:
+        """2×nv Jacobian of the whole-body centre of mass (x, z)."""
         mujoco.mj_jacSubtreeCom(self.model, self.data, self._jac, self.torso_body)
         return self._jac[[0, 2]].copy()
 
@@ -182,7 +175,7 @@ class WalkerSim:
         for k in ks:
             f = contacts.force[k]
             r = pts[k] - ankle
-            r[1] -= 0.02  # force acts at the bottom of the sphere
+            r[1] -= CONTACT_RADIUS  # force acts at the bottom of the sphere
             fz += f[1]
             # moment about +y of r × f in x–z: M_y = r_z f_x − r_x f_z; dorsiflexing = toe up = about −y.
             my += r[1] * f[0] - r[0] * f[1]

@@ -143,6 +143,7 @@ class TransfemoralWalkEnv(gym.Env):
         self._time = 0.0
         self._x0 = float(q[0])
         self._contacts = self.sim.contacts()
+        self._insole = self.sim.foot_load(self._contacts, "p")
         obs = self._observation()
         return obs, self._info(fall=False, terms={k: 0.0 for k in ("track", "alive", "effort")})
 
@@ -167,8 +168,8 @@ class TransfemoralWalkEnv(gym.Env):
         self._time += self.dt
 
         self._contacts = sim.contacts()
-        fz, _ = sim.foot_load(self._contacts, "p")
-        self.phase.update(float(sim.qpos[0]), fz)
+        self._insole = sim.foot_load(self._contacts, "p")
+        self.phase.update(float(sim.qpos[0]), self._insole[0])
 
         q = sim.qpos
         fall = bool(not np.all(np.isfinite(q)) or q[1] < self._fall_height or abs(q[2]) > 0.7
@@ -194,7 +195,7 @@ class TransfemoralWalkEnv(gym.Env):
     def _observation(self) -> np.ndarray:
         sim, ph, ref = self.sim, self.phase, self.reference
         q, v = sim.qpos, sim.qvel
-        fz, my = sim.foot_load(self._contacts, "p")
+        fz, my = self._insole
         s = ph.s
         r = ref.leg(s % 1.0)
         s_dot = max(float(v[0]), 0.0) / ref.hip(s)[2]

@@ -99,10 +99,9 @@ def build_spec(body_model: BodyModel, timestep: float = 0.001, friction: float =
             _geom(mb, f"{b.name}_ankle_geom", mujoco.mjtGeom.mjGEOM_CAPSULE, [0.5 * r], rgba,
                   fromto=[0, 0, 0, g["heel_x"] * 0.5, 0, -h + CONTACT_RADIUS], collide=False)
         else:
-            top = 0.0 if b.name != "p_thigh" else 0.0
             # Keep the capsule clear of the joint ends so knee contact means a real fall.
             _geom(mb, f"{b.name}_geom", mujoco.mjtGeom.mjGEOM_CAPSULE, [r], rgba,
-                  fromto=[0, 0, top - 0.02, 0, 0, -b.length + 0.02])
+                  fromto=[0, 0, -0.02, 0, 0, -b.length + 0.02])
     for name, (body, (x, z)) in body_model.contact_points.items():
         g = mj_bodies[body].add_geom(name=name, type=mujoco.mjtGeom.mjGEOM_SPHERE,
                                      size=[CONTACT_RADIUS, 0, 0], pos=[x, 0.0, z], rgba=[0.2, 0.2, 0.2, 1])
