@@ -67,11 +67,15 @@ class HumanConfig:
     w_swing: float = 5.0
     w_stance: float = 0.2
     w_contact: float = 500.0
-    w_speed: float = 2.0
+    w_speed: float = 20.0
+    w_speed_pros: float = 2.0  # the same task while only the prosthesis supports (residual hip drive)
     w_height: float = 5.0
     height_kp: float = 100.0
     height_kd: float = 20.0
-    speed_gain: float = 3.0  # 1/s, COM forward-velocity task
+    speed_gain: float = 6.0  # 1/s, COM forward-velocity task
+    speed_ki: float = 0.5  # 1/s, integral gain on the stride-averaged speed error
+    speed_bias_max: float = 0.1  # m/s, bound on the integral correction
+    fp_integral: bool = False  # foot placement also uses the integrally corrected speed
     contact_kd: float = 20.0  # 1/s, damping of residual contact-point velocity
     fp_kv: float = 0.25  # rad per (m/s) of COM velocity error (prosthesis-side thigh angle)
     fp_kx: float = 0.25  # m per (m/s) of COM velocity error (sound-side landing point)
@@ -88,8 +92,12 @@ class HumanConfig:
     # Swing clearance margin the human adds to its *own* swing leg (not to the prosthesis
     # reference): peak extra flexion [rad] of hip / knee / ankle (dorsiflexion) mid-swing.
     clearance: tuple[float, float, float] = (0.08, 0.15, 0.08)
+    # Leg phases (after toe-off + first, before second) in which ground contact is a scuff, not support.
+    swing_guard: tuple[float, float] = (0.03, 0.85)
     # Phase entrainment: fraction of the phase error at a prosthesis heel strike removed per second.
     entrain_rate: float = 8.0
+    entrain_sound: bool = False  # also entrain to the sound foot's own heel strikes
+    entrain_toe_off: bool = True  # also entrain to the prosthesis toe-off (felt as the foot unloads)
     #: "time": internal clock at the target cadence; "progression": ṡ = ẋ_hip / X'(s) (state-based),
     #: bounded to [min_rate, max_rate] × the target cadence.
     clock: str = "progression"
@@ -113,6 +121,9 @@ class VirtualHuman:
         self._build_qp()
         self.phase = s
         self._phase_error = 0.0
+        self._left_down = True
+        self.mean_speed = self.speed  # low-passed forward speed (time constant: one stride)
+        self.speed_bias = 0.0  # integral correction of the speed the human commands itself
         self.felt_prosthesis_torque = np.zeros(2)
         self.last_tau = np.zeros(NU)
         self.fp_shift = 0.0
@@ -161,14 +172,25 @@ class VirtualHuman:
         return rows, cols
 
     # -- phase -------------------------------------------------------------------------------
-    def advance_phase(self, dt: float, prosthesis_heel_strike: bool) -> float:
-        """The human's own gait phase, entrained to the prosthesis heel strikes it feels (a fraction
-        ``entrain_rate`` of the phase error is removed per second; it never runs backwards). Its rate
+    def advance_phase(self, dt: float, prosthesis_heel_strike: bool, contacts=None,
+                      prosthesis_toe_off: bool = False) -> float:
+        """The human's own gait phase, entrained to the heel strikes it feels — the prosthesis's
+        (phase 0) and its own sound foot's (phase 0.5, detected from ``contacts``): a fraction
+        ``entrain_rate`` of the phase error is removed per second; it never runs backwards. Its rate
         is set by ``HumanConfig.clock``: hip progression through the reference's map ``X(s)``
         (default) or the target cadence ``1/T``."""
+        left_down = bool(contacts is not None and (contacts.active[0] or contacts.active[1]))
+        f_left = (self.phase + 0.5) % 1.0
+        sound_heel_strike = (left_down and not self._left_down
+                             and (f_left >= self.cfg.swing_guard[1] or f_left < 0.15))
+        self._left_down = left_down
         if prosthesis_heel_strike:
             f = self.phase % 1.0
             self._phase_error = (1.0 - f) if f > 0.5 else -f
+        elif prosthesis_toe_off and self.cfg.entrain_toe_off:
+            self._phase_error = self.ref.toe_off - self.phase % 1.0
+        elif sound_heel_strike and self.cfg.entrain_sound:
+            self._phase_error = (1.0 - f_left) if f_left > 0.5 else -f_left
         corr = self.cfg.entrain_rate * self._phase_error * dt
         self._phase_error -= corr
         nominal = 1.0 / self.ref.stride_time
@@ -178,6 +200,12 @@ class VirtualHuman:
         else:
             rate = nominal
         self.phase += max(rate * dt + corr, 0.2 * nominal * dt)
+        # Average-speed regulation (integral action): a person keeps their *mean* speed, so the
+        # commanded stance speed is biased by the integrated error of the stride-averaged speed.
+        a = min(dt / self.ref.stride_time, 1.0)
+        self.mean_speed += a * (self.sim.qvel[0] - self.mean_speed)
+        lim = self.cfg.speed_bias_max
+        self.speed_bias = min(max(self.speed_bias + self.cfg.speed_ki * (self.speed - self.mean_speed) * dt, -lim), lim)
         return self.phase % 1.0
 
     def _swing_heel_task(self, task, jac, s: float, s_dot: float, v_com: float) -> None:
@@ -188,7 +216,7 @@ class VirtualHuman:
         u = ((s + 0.5) % 1.0 - self.ref.toe_off) / (1.0 - self.ref.toe_off)
         u = min(max(u, 0.0), 1.0)
         x_rel, h, dx_rel, dh = self.ref.sound_heel(s)
-        shift = float(np.clip(cfg.fp_kx * (v_com - self.speed), -0.15, 0.15)) * u
+        shift = float(np.clip(cfg.fp_kx * (v_com - self._fp_speed()), -0.15, 0.15)) * u
         bump = cfg.heel_clearance * np.sin(np.pi * u)
         q, v = sim.qpos, sim.qvel
         J, jdqd = jac[0]
@@ -215,6 +243,15 @@ class VirtualHuman:
         row = np.zeros(NX)
         row[:NQ] = J[1]
         task(row, acc, w)
+
+    def _fp_speed(self) -> float:
+        """Reference speed of the foot-placement law: the target, or the integrally corrected
+        command when ``HumanConfig.fp_integral`` (a too-fast walker then steps further ahead)."""
+        return self.speed + self.speed_bias if self.cfg.fp_integral else self.speed
+
+    def _mid_swing(self, s_leg: float) -> bool:
+        """Is a leg at gait phase ``s_leg`` between its push-off and its expected touchdown window?"""
+        return self.ref.toe_off + self.cfg.swing_guard[0] < s_leg < self.cfg.swing_guard[1]
 
     def _clearance(self, s_leg: float) -> np.ndarray:
         u = (s_leg % 1.0 - self.ref.toe_off) / (1.0 - self.ref.toe_off)
@@ -255,6 +292,14 @@ class VirtualHuman:
         e[2] = 1.0
         task(e, cfg.torso_kp * (self.ref.torso_lean - q[2]) - cfg.torso_kd * v[2], cfg.w_torso)
 
+        # Support = touching *and* not in mid-swing: a swing foot that scuffs the ground is still
+        # swung (its contact is treated as a disturbance, f = 0 in the QP), not adopted as stance.
+        swing_left = self._mid_swing((s + 0.5) % 1.0)
+        swing_pros = self._mid_swing(s)
+        support = active.copy()
+        support[:2] &= not swing_left
+        support[2:] &= not swing_pros
+        active = support
         left_contact = bool(active[0] or active[1])
         pros_contact = bool(active[2] or active[3])
         Jcom = sim.com_jacobian()
@@ -262,7 +307,7 @@ class VirtualHuman:
         jac = [sim.point_jacobian(k) for k in range(4)]  # (J, J̇q̇) of every contact point, once
 
         # Foot placement: shift of the swing thigh's world angle.
-        fp = cfg.fp_kv * (com_v[0] - self.speed)
+        fp = cfg.fp_kv * (com_v[0] - self._fp_speed())
         fp = float(np.clip(fp, -cfg.fp_max, cfg.fp_max))
         self.fp_shift = fp
 
@@ -313,10 +358,11 @@ class VirtualHuman:
             task(row, cfg.height_kp * (z_ref - q[1]) - cfg.height_kd * v[1], cfg.w_height)
 
         # Forward speed of the COM while the sound leg can push.
-        if left_contact:
+        w_speed = cfg.w_speed if left_contact else (cfg.w_speed_pros if pros_contact else 0.0)
+        if w_speed > 0.0:
             row = np.zeros(NX)
             row[:NQ] = Jcom[0]
-            task(row, cfg.speed_gain * (self.speed - com_v[0]), cfg.w_speed)
+            task(row, cfg.speed_gain * (self.speed + self.speed_bias - com_v[0]), w_speed)
 
         R = np.array(rows)
         W = np.array(weights)
@@ -355,7 +401,9 @@ class VirtualHuman:
 
         self.solver.update(Px=P[self._P_rows, self._P_cols], Ax=A[self._A_rows, self._A_cols], q=qv, l=l, u=u)
         res = self.solver.solve(raise_error=False)
-        if res.info.status_val not in (1, 2):  # solved / solved inaccurate
+        # solved (1), solved inaccurate (2) or max-iterations (7): the last ADMM iterate is a usable,
+        # slightly inexact answer; anything else (infeasible, non-finite) keeps the previous torques.
+        if res.info.status_val not in (1, 2, 7) or not np.all(np.isfinite(res.x[NQ:NQ + NU])):
             self.qp_failures += 1
             tau = self.last_tau
         else:

@@ -10,7 +10,8 @@ Stance covers ``s ∈ [0, toe_off)``, swing ``[toe_off, 1]``.
 
 Events come from the prosthesis insole (vertical ground force) with hysteresis, so a controller that
 only has the prosthesis's sensors sees the same domains: heel strike when the force rises above
-``on_frac`` body weights after at least half the swing, toe-off when it falls below ``off_frac`` once
+``on_frac`` body weights once the swing has reached ``min_swing`` and lasted ``min_swing_time``
+(a toe scuff early in the swing is not a heel strike), toe-off when it falls below ``off_frac`` once
 the stance has passed ``min_stance`` of the gait cycle.
 """
 
@@ -33,6 +34,8 @@ class PhaseEstimator:
     off_frac: float = 0.02
     min_stance: float = 0.45
     min_swing: float = 0.8
+    dt: float = 0.005  # s, update period (the control period)
+    min_swing_time: float = 0.25  # s since toe-off before a heel strike is accepted (scuff rejection)
 
     def reset(self, s: float, hip_x: float, progression_since_start: float = 0.0) -> None:
         """Start at gait phase ``s`` with the hip at ``hip_x``."""
@@ -42,6 +45,7 @@ class PhaseEstimator:
         self.x0 = hip_x - progression_since_start
         self.heel_strikes = 0
         self.event = ""
+        self._t_domain = float("inf")  # time in the current domain (unknown at the start: no lockout)
 
     def update(self, hip_x: float, foot_fz: float) -> str:
         """Advance with the current hip position and prosthesis vertical foot force.
@@ -49,13 +53,17 @@ class PhaseEstimator:
         :return: the event of this update: ``"heel_strike"``, ``"toe_off"`` or ``""``.
         """
         self.event = ""
-        if self.domain == SWING and self.s >= self.min_swing and foot_fz > self.on_frac * self.weight:
+        self._t_domain += self.dt
+        if (self.domain == SWING and self.s >= self.min_swing and self._t_domain >= self.min_swing_time
+                and foot_fz > self.on_frac * self.weight):
             self.domain, self.x0, self.s_start, self.s = STANCE, hip_x, 0.0, 0.0
             self.heel_strikes += 1
             self.event = "heel_strike"
+            self._t_domain = 0.0
         elif self.domain == STANCE and self.s >= self.min_stance and foot_fz < self.off_frac * self.weight:
             self.domain, self.x0, self.s_start, self.s = SWING, hip_x, self.toe_off, self.toe_off
             self.event = "toe_off"
+            self._t_domain = 0.0
         s_new = self.phase_at(self.s_start, hip_x - self.x0)
         hi = self.toe_off if self.domain == STANCE else 1.0
         self.s = min(hi, max(self.s, s_new))

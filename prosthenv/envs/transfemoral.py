@@ -109,7 +109,8 @@ class TransfemoralWalkEnv(gym.Env):
         self.sim = WalkerSim(self.body_model, timestep=1.0 / physics_hz)
         self.reference = GaitReference(self.body_model, speed=speed)
         self.human = VirtualHuman(self.sim, self.reference, human_config)
-        self.phase = PhaseEstimator(self.reference.phase_at, self.reference.toe_off, self.sim.weight)
+        self.phase = PhaseEstimator(self.reference.phase_at, self.reference.toe_off, self.sim.weight,
+                                    dt=1.0 / control_hz)
         self.n_substeps = int(round(ratio))
         self.dt = 1.0 / control_hz
         self.max_strides = max_strides
@@ -159,8 +160,8 @@ class TransfemoralWalkEnv(gym.Env):
         sim = self.sim
         sim.begin_step()
         contacts = sim.contacts(forces=False)
-        hs = self.phase.event == "heel_strike"
-        self.human.advance_phase(self.dt, hs)
+        ev = self.phase.event
+        self.human.advance_phase(self.dt, ev == "heel_strike", contacts, ev == "toe_off")
         self.human.felt_prosthesis_torque = self._last_action
         tau_h = self.human.torques(contacts)
         sim.finish_step(np.concatenate([tau_h, clipped]), self.n_substeps)
