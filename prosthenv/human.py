@@ -82,7 +82,7 @@ class HumanConfig:
     w_foot: float = 20.0  # sound-side swing heel task
     foot_kp: float = 300.0
     foot_kd: float = 35.0
-    w_pros_toe: float = 2.0
+    w_pros_toe: float = 10.0
     heel_clearance: float = 0.03  # m, extra heel height mid-swing above the reference
     fp_max: float = 0.35  # rad, bound on the foot-placement shift
     mu: float = 0.8  # friction coefficient the human assumes
@@ -95,7 +95,7 @@ class HumanConfig:
     # Leg phases (after toe-off + first, before second) in which ground contact is a scuff, not support.
     swing_guard: tuple[float, float] = (0.03, 0.85)
     # Phase entrainment: fraction of the phase error at a prosthesis heel strike removed per second.
-    entrain_rate: float = 8.0
+    entrain_rate: float = 4.0
     entrain_sound: bool = False  # also entrain to the sound foot's own heel strikes
     entrain_toe_off: bool = True  # also entrain to the prosthesis toe-off (felt as the foot unloads)
     #: "time": internal clock at the target cadence; "progression": ṡ = ẋ_hip / X'(s) (state-based),
