@@ -35,8 +35,10 @@ latency). It never reads the prosthesis policy. No external forces, welds or kin
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
+import mujoco
 import numpy as np
 import osqp
 import scipy.sparse as sp
@@ -48,9 +50,14 @@ from prosthenv.sim import WalkerSim
 NQ = 9
 NU = 4
 NF = 8
-NX = NQ + NU + NF
+NX = NU + NF  # QP variables: human torques and contact forces (q̈ is eliminated)
 HUMAN_DOF = np.array([3, 4, 5, 6])  # l_hip, l_knee, l_ankle, r_hip
 PROS_DOF = np.array([7, 8])
+#: osqp settings of the human's QP. ``adaptive_rho_interval`` must be fixed: its default (0) is
+#: derived from measured setup *time*, which would make trajectories depend on machine load.
+QP_SETTINGS = dict(verbose=False, warm_starting=True, polishing=False, eps_abs=1e-5, eps_rel=1e-5, max_iter=400,
+                   adaptive_rho=True, adaptive_rho_interval=25, check_termination=10)
+OSQP_INFTY = 1e30  # osqp's infinity (bounds beyond it are clipped by osqp's own wrapper)
 
 
 @dataclass(frozen=True)
@@ -74,8 +81,8 @@ class HumanConfig:
     height_kd: float = 20.0
     speed_gain: float = 6.0  # 1/s, COM forward-velocity task
     speed_ki: float = 0.5  # 1/s, integral gain on the stride-averaged speed error
-    speed_bias_max: float = 0.1  # m/s, bound on the integral correction
-    fp_integral: bool = False  # foot placement also uses the integrally corrected speed
+    #: m/s, bounds of the integral correction (wider bounds made the speed loop oscillate: measured).
+    speed_bias_range: tuple[float, float] = (-0.1, 0.1)
     contact_kd: float = 20.0  # 1/s, damping of residual contact-point velocity
     fp_kv: float = 0.25  # rad per (m/s) of COM velocity error (prosthesis-side thigh angle)
     fp_kx: float = 0.25  # m per (m/s) of COM velocity error (sound-side landing point)
@@ -96,7 +103,6 @@ class HumanConfig:
     swing_guard: tuple[float, float] = (0.03, 0.85)
     # Phase entrainment: fraction of the phase error at a prosthesis heel strike removed per second.
     entrain_rate: float = 4.0
-    entrain_sound: bool = False  # also entrain to the sound foot's own heel strikes
     entrain_toe_off: bool = True  # also entrain to the prosthesis toe-off (felt as the foot unloads)
     #: "time": internal clock at the target cadence; "progression": ṡ = ẋ_hip / X'(s) (state-based),
     #: bounded to [min_rate, max_rate] × the target cadence.
@@ -121,7 +127,6 @@ class VirtualHuman:
         self._build_qp()
         self.phase = s
         self._phase_error = 0.0
-        self._left_down = True
         self.mean_speed = self.speed  # low-passed forward speed (time constant: one stride)
         self.speed_bias = 0.0  # integral correction of the speed the human commands itself
         self.felt_prosthesis_torque = np.zeros(2)
@@ -131,39 +136,39 @@ class VirtualHuman:
 
     # -- QP structure ------------------------------------------------------------------------
     def _build_qp(self) -> None:
-        # Constraint rows: 9 dynamics, 8 friction (2 per point), NX bounds.
-        self._m = NQ + 8 + NX
+        """Reduced QP over ``x = (τ_h, f)``: q̈ is eliminated through the dynamics,
+        ``q̈(x) = M⁻¹ (B x + c)`` with ``B = [S_hᵀ  J_cᵀ]`` and ``c = S_pᵀ τ_p − h`` (thesis eq. 3.22
+        holds exactly). Constraints (constant matrix): 8 friction-cone rows, then bounds on x."""
+        mu = self.cfg.mu
+        self._m = 8 + NX
         A = np.zeros((self._m, NX))
-        A[:NQ, :NQ] = 1.0  # M
-        A[:NQ, NQ:NQ + NU][HUMAN_DOF, np.arange(NU)] = 1.0  # -S_h^T
-        A[:NQ, NQ + NU:] = 1.0  # -J_c^T
         for k in range(4):
-            A[NQ + 2 * k, NQ + NU + 2 * k:NQ + NU + 2 * k + 2] = 1.0
-            A[NQ + 2 * k + 1, NQ + NU + 2 * k:NQ + NU + 2 * k + 2] = 1.0
-        A[NQ + 8:, :] = np.eye(NX)
-        self._A_pattern = sp.csc_matrix(A)
-        self._A_rows, self._A_cols = self._pattern_indices(self._A_pattern)
+            A[2 * k, NU + 2 * k:NU + 2 * k + 2] = (1.0, -mu)
+            A[2 * k + 1, NU + 2 * k:NU + 2 * k + 2] = (-1.0, -mu)
+        A[8:, :] = np.eye(NX)
         P = np.triu(np.ones((NX, NX)))
         self._P_pattern = sp.csc_matrix(P)
         self._P_rows, self._P_cols = self._pattern_indices(self._P_pattern)
-        self._A = np.zeros((self._m, NX))
-        self._A[NQ + 8:, :] = np.eye(NX)
-        mu = self.cfg.mu
-        for k in range(4):
-            self._A[NQ + 2 * k, NQ + NU + 2 * k:NQ + NU + 2 * k + 2] = (1.0, -mu)
-            self._A[NQ + 2 * k + 1, NQ + NU + 2 * k:NQ + NU + 2 * k + 2] = (-1.0, -mu)
-        self._A[HUMAN_DOF, NQ + np.arange(NU)] = -1.0
         self.solver = osqp.OSQP()
-        l, u = -np.ones(self._m), np.ones(self._m)
-        self.solver.setup(P=sp.csc_matrix(P * 1.0 + np.eye(NX)), q=np.zeros(NX),
-                          A=sp.csc_matrix(A), l=l, u=u, verbose=False, warm_starting=True,
-                          polishing=False, eps_abs=1e-5, eps_rel=1e-5, max_iter=400,
-                          adaptive_rho=True, adaptive_rho_interval=25, check_termination=10)
-        # adaptive_rho_interval must be fixed: its default (0) is derived from measured setup *time*,
-        # which would make trajectories depend on machine load.
-        self._big = 1e6
+        self._l, self._u = np.zeros(self._m), np.zeros(self._m)
+        self._l[:8], self._u[:8] = -OSQP_INFTY, 0.0
+        # Variables are solved in scaled units x = D x̃ (torques in τ_max, forces in body weights):
+        # osqp's Ruiz scaling is fixed at setup, so without this the changing P is badly conditioned.
+        self._D = np.concatenate([self.tau_max, np.full(NF, self.sim.weight)])
+        self._l[8:8 + NU], self._u[8:8 + NU] = -1.0, 1.0
+        self.solver.setup(P=sp.csc_matrix(P + np.eye(NX)), q=np.zeros(NX), A=sp.csc_matrix(A),
+                          l=self._l.copy(), u=self._u.copy(), **QP_SETTINGS)
         c = self.cfg
-        self._reg = 2.0 * np.concatenate([np.full(NQ, c.w_reg_qdd), np.full(NU, c.w_reg_tau), np.full(NF, c.w_reg_f)])
+        self._reg = 2.0 * np.concatenate([np.full(NU, c.w_reg_tau), np.full(NF, c.w_reg_f)])
+        self._diag = np.diag_indices(NX)
+        self._qp = _OSQPKernel(self.solver)
+        self._tasks = _TaskStack(NQ)
+        self._Jc = np.zeros((8, NQ))
+        self._fmax = 4.0  # body weights (scaled units)
+        self._DD = np.outer(self._D, self._D)
+        self._rhs = np.zeros((NX + 1, NQ))  # rows: columns of B, then c (for mj_solveM)
+        self._rhs[np.arange(NU), HUMAN_DOF] = 1.0
+        self._sol = np.zeros((NX + 1, NQ))
 
     @staticmethod
     def _pattern_indices(M: sp.csc_matrix) -> tuple[np.ndarray, np.ndarray]:
@@ -172,25 +177,17 @@ class VirtualHuman:
         return rows, cols
 
     # -- phase -------------------------------------------------------------------------------
-    def advance_phase(self, dt: float, prosthesis_heel_strike: bool, contacts=None,
-                      prosthesis_toe_off: bool = False) -> float:
-        """The human's own gait phase, entrained to the heel strikes it feels — the prosthesis's
-        (phase 0) and its own sound foot's (phase 0.5, detected from ``contacts``): a fraction
+    def advance_phase(self, dt: float, prosthesis_heel_strike: bool, prosthesis_toe_off: bool = False) -> float:
+        """The human's own gait phase, entrained to the prosthesis events it feels through the socket
+        — heel strike (phase 0) and toe-off (phase ``toe_off``, the foot unloading): a fraction
         ``entrain_rate`` of the phase error is removed per second; it never runs backwards. Its rate
         is set by ``HumanConfig.clock``: hip progression through the reference's map ``X(s)``
         (default) or the target cadence ``1/T``."""
-        left_down = bool(contacts is not None and (contacts.active[0] or contacts.active[1]))
-        f_left = (self.phase + 0.5) % 1.0
-        sound_heel_strike = (left_down and not self._left_down
-                             and (f_left >= self.cfg.swing_guard[1] or f_left < 0.15))
-        self._left_down = left_down
         if prosthesis_heel_strike:
             f = self.phase % 1.0
             self._phase_error = (1.0 - f) if f > 0.5 else -f
         elif prosthesis_toe_off and self.cfg.entrain_toe_off:
             self._phase_error = self.ref.toe_off - self.phase % 1.0
-        elif sound_heel_strike and self.cfg.entrain_sound:
-            self._phase_error = (1.0 - f_left) if f_left > 0.5 else -f_left
         corr = self.cfg.entrain_rate * self._phase_error * dt
         self._phase_error -= corr
         nominal = 1.0 / self.ref.stride_time
@@ -204,50 +201,39 @@ class VirtualHuman:
         # commanded stance speed is biased by the integrated error of the stride-averaged speed.
         a = min(dt / self.ref.stride_time, 1.0)
         self.mean_speed += a * (self.sim.qvel[0] - self.mean_speed)
-        lim = self.cfg.speed_bias_max
-        self.speed_bias = min(max(self.speed_bias + self.cfg.speed_ki * (self.speed - self.mean_speed) * dt, -lim), lim)
+        lo, hi = self.cfg.speed_bias_range
+        self.speed_bias = min(max(self.speed_bias + self.cfg.speed_ki * (self.speed - self.mean_speed) * dt, lo), hi)
         return self.phase % 1.0
 
-    def _swing_heel_task(self, task, jac, s: float, s_dot: float, v_com: float) -> None:
+    def _swing_heel_task(self, T: "_TaskStack", jac, pts: np.ndarray, s: float, s_dot: float, v_com: float) -> None:
         """Sound-side swing: the heel follows the reference walk's heel path relative to the hip in x
         (plus the foot-placement shift, ramped in over the swing) and relative to the *ground* in z
         (plus a clearance bump), so an early touchdown from a low hip cannot happen."""
-        cfg, sim = self.cfg, self.sim
-        u = ((s + 0.5) % 1.0 - self.ref.toe_off) / (1.0 - self.ref.toe_off)
-        u = min(max(u, 0.0), 1.0)
+        cfg, sim, to = self.cfg, self.sim, self.ref.toe_off
+        u = min(max(((s + 0.5) % 1.0 - to) / (1.0 - to), 0.0), 1.0)
         x_rel, h, dx_rel, dh = self.ref.sound_heel(s)
-        shift = float(np.clip(cfg.fp_kx * (v_com - self._fp_speed()), -0.15, 0.15)) * u
-        bump = cfg.heel_clearance * np.sin(np.pi * u)
+        shift = min(max(cfg.fp_kx * (v_com - self.speed), -0.15), 0.15) * u
+        bump = cfg.heel_clearance * math.sin(math.pi * u)
+        dbump = cfg.heel_clearance * math.pi * math.cos(math.pi * u) * s_dot / (1.0 - to)
         q, v = sim.qpos, sim.qvel
         J, jdqd = jac[0]
-        p = sim.contact_point_pos()[0]
         pv = J @ v
-        target = np.array([q[0] + x_rel + shift, CONTACT_RADIUS + h + bump])
-        target_v = np.array([v[0] + dx_rel * s_dot, dh * s_dot + cfg.heel_clearance * np.pi * np.cos(np.pi * u) * s_dot / (1.0 - self.ref.toe_off)])
-        acc = cfg.foot_kp * (target - p) + cfg.foot_kd * (target_v - pv) - jdqd
-        for a in range(2):
-            row = np.zeros(NX)
-            row[:NQ] = J[a]
-            task(row, acc[a], cfg.w_foot)
-        self._toe_task(task, jac, 1, s, u, s_dot, cfg.w_foot)
+        ax = cfg.foot_kp * (q[0] + x_rel + shift - pts[0, 0]) + cfg.foot_kd * (v[0] + dx_rel * s_dot - pv[0]) - jdqd[0]
+        az = cfg.foot_kp * (CONTACT_RADIUS + h + bump - pts[0, 1]) + cfg.foot_kd * (dh * s_dot + dbump - pv[1]) - jdqd[1]
+        T.add(J[0], ax, cfg.w_foot)
+        T.add(J[1], az, cfg.w_foot)
+        self._toe_task(T, jac, pts, 1, s, u, s_dot, cfg.w_foot)
 
-    def _toe_task(self, task, jac, k: int, s_leg_ref: float, u: float, s_dot: float, w: float) -> None:
+    def _toe_task(self, T: "_TaskStack", jac, pts: np.ndarray, k: int, s_leg_ref: float, u: float, s_dot: float,
+                  w: float) -> None:
         """Toe of contact point ``k`` follows the reference toe height above the ground + clearance."""
-        cfg, sim = self.cfg, self.sim
+        cfg = self.cfg
         h, dh = self.ref.sound_toe(s_leg_ref)
-        bump = cfg.heel_clearance * np.sin(np.pi * u)
+        bump = cfg.heel_clearance * math.sin(math.pi * u)
         J, jdqd = jac[k]
-        z = sim.contact_point_pos()[k][1]
-        zv = J[1] @ sim.qvel
-        acc = cfg.foot_kp * (CONTACT_RADIUS + h + bump - z) + cfg.foot_kd * (dh * s_dot - zv) - jdqd[1]
-        row = np.zeros(NX)
-        row[:NQ] = J[1]
-        task(row, acc, w)
-
-    def _fp_speed(self) -> float:
-        """Reference speed of the foot-placement law: the target, or the integrally corrected
-        command when ``HumanConfig.fp_integral`` (a too-fast walker then steps further ahead)."""
-        return self.speed + self.speed_bias if self.cfg.fp_integral else self.speed
+        zv = J[1] @ self.sim.qvel
+        acc = cfg.foot_kp * (CONTACT_RADIUS + h + bump - pts[k, 1]) + cfg.foot_kd * (dh * s_dot - zv) - jdqd[1]
+        T.add(J[1], acc, w)
 
     def _mid_swing(self, s_leg: float) -> bool:
         """Is a leg at gait phase ``s_leg`` between its push-off and its expected touchdown window?"""
@@ -263,150 +249,184 @@ class VirtualHuman:
     def torques(self, contacts) -> np.ndarray:
         """Human joint torques for the current state (call after ``sim.begin_step`` and
         :meth:`advance_phase`)."""
-        sim, cfg = self.sim, self.cfg
+        sim, cfg, ref = self.sim, self.cfg, self.ref
         q, v = sim.qpos, sim.qvel
         s = self.phase % 1.0
-        s_dot = 1.0 / self.ref.stride_time
-        ref = self.ref.evaluate(s)
+        s_dot = 1.0 / ref.stride_time
+        r = ref.evaluate(s)
         boost = np.concatenate([self._clearance(s + 0.5), self._clearance(s)[:1]])
-        M = sim.mass_matrix()
         h = sim.data.qfrc_bias
-        active = contacts.active
 
         # Reference joint targets at the phase (angles, velocities, accelerations).
-        q_ref = ref.q[:NU] + boost
-        qd_ref = ref.dq_ds * s_dot
-        qdd_ref = ref.d2q_ds2 * s_dot * s_dot
+        q_ref = r.q[:NU] + boost
+        qd_ref = r.dq_ds * s_dot
+        qdd_ref = r.d2q_ds2 * (s_dot * s_dot)
+        T = self._tasks
+        T.clear()
 
-        rows: list[np.ndarray] = []
-        targets: list[float] = []
-        weights: list[float] = []
-
-        def task(row: np.ndarray, b: float, w: float) -> None:
-            rows.append(row)
-            targets.append(b)
-            weights.append(w)
-
-        # Trunk pitch.
-        e = np.zeros(NX)
-        e[2] = 1.0
-        task(e, cfg.torso_kp * (self.ref.torso_lean - q[2]) - cfg.torso_kd * v[2], cfg.w_torso)
+        # Trunk pitch (the torso is unactuated: only the hips and the feet reach it).
+        T.add_dof(2, cfg.torso_kp * (ref.torso_lean - q[2]) - cfg.torso_kd * v[2], cfg.w_torso)
 
         # Support = touching *and* not in mid-swing: a swing foot that scuffs the ground is still
         # swung (its contact is treated as a disturbance, f = 0 in the QP), not adopted as stance.
-        swing_left = self._mid_swing((s + 0.5) % 1.0)
-        swing_pros = self._mid_swing(s)
-        support = active.copy()
-        support[:2] &= not swing_left
-        support[2:] &= not swing_pros
-        active = support
+        active = contacts.active.copy()
+        if self._mid_swing((s + 0.5) % 1.0):
+            active[:2] = False
+        if self._mid_swing(s):
+            active[2:] = False
         left_contact = bool(active[0] or active[1])
         pros_contact = bool(active[2] or active[3])
         Jcom = sim.com_jacobian()
         com_v = Jcom @ v
-        jac = [sim.point_jacobian(k) for k in range(4)]  # (J, J̇q̇) of every contact point, once
+        jac = sim.point_jacobians()  # (J, J̇q̇) of every contact point, once
+        pts = sim.contact_point_pos()
 
-        # Foot placement: shift of the swing thigh's world angle.
-        fp = cfg.fp_kv * (com_v[0] - self._fp_speed())
-        fp = float(np.clip(fp, -cfg.fp_max, cfg.fp_max))
+        # Foot placement: shift of the swing thigh's world angle (SIMBICON / Raibert).
+        fp = min(max(cfg.fp_kv * (com_v[0] - self.speed), -cfg.fp_max), cfg.fp_max)
         self.fp_shift = fp
 
-        # Human joints per leg (dof indices in q; the reference index is dof - 3).
-        legs = ((3, 4, 5), (6,))
-        if not left_contact:
-            self._swing_heel_task(task, jac, s, s_dot, com_v[0])
-        if not pros_contact:  # clearance of the prosthetic toe: only the residual hip can help
-            u = min(max((s - self.ref.toe_off) / (1.0 - self.ref.toe_off), 0.0), 1.0)
-            self._toe_task(task, jac, 3, s + 0.5, u, s_dot, cfg.w_pros_toe)
-        for dofs, in_contact in zip(legs, (left_contact, pros_contact)):
-            for k, dof in enumerate(dofs):
+        # Sound leg (dofs 3, 4, 5; reference index dof - 3).
+        if left_contact:
+            for dof in (3, 4, 5):
                 i = dof - 3
-                if not in_contact and dof == 3:
-                    continue  # sound swing hip: covered by the heel task
-                if not in_contact and k == 0:
-                    # Swing hip in world frame: thigh angle alpha = hip - pitch.
-                    row = np.zeros(NX)
-                    row[dof] = 1.0
-                    row[2] = -1.0
-                    alpha = q[dof] - q[2]
-                    alpha_ref = q_ref[i] - self.ref.torso_lean + fp
-                    b = qdd_ref[i] + cfg.swing_kp * (alpha_ref - alpha) + cfg.swing_kd * (qd_ref[i] - (v[dof] - v[2]))
-                    task(row, b, cfg.w_swing)
-                    continue
-                kp, kd, w = ((cfg.swing_kp, cfg.swing_kd, cfg.w_swing) if not in_contact
-                             else (cfg.stance_kp, cfg.stance_kd, cfg.w_stance))
-                row = np.zeros(NX)
-                row[dof] = 1.0
-                task(row, qdd_ref[i] + kp * (q_ref[i] - q[dof]) + kd * (qd_ref[i] - v[dof]), w)
+                T.add_dof(dof, qdd_ref[i] + cfg.stance_kp * (q_ref[i] - q[dof]) + cfg.stance_kd * (qd_ref[i] - v[dof]),
+                          cfg.w_stance)
+        else:  # swing: hip via the Cartesian heel task, knee and ankle by joint tracking
+            self._swing_heel_task(T, jac, pts, s, s_dot, com_v[0])
+            for dof in (4, 5):
+                i = dof - 3
+                T.add_dof(dof, qdd_ref[i] + cfg.swing_kp * (q_ref[i] - q[dof]) + cfg.swing_kd * (qd_ref[i] - v[dof]),
+                          cfg.w_swing)
+        # Residual hip (dof 6).
+        if pros_contact:
+            T.add_dof(6, qdd_ref[3] + cfg.stance_kp * (q_ref[3] - q[6]) + cfg.stance_kd * (qd_ref[3] - v[6]),
+                      cfg.w_stance)
+        else:
+            # Prosthetic toe clearance (only the residual hip and the stance leg can serve it) and the
+            # swing thigh in the world frame: alpha = hip - pitch, shifted by foot placement.
+            u = min(max((s - ref.toe_off) / (1.0 - ref.toe_off), 0.0), 1.0)
+            self._toe_task(T, jac, pts, 3, s + 0.5, u, s_dot, cfg.w_pros_toe)
+            alpha_ref = q_ref[3] - ref.torso_lean + fp
+            b = qdd_ref[3] + cfg.swing_kp * (alpha_ref - (q[6] - q[2])) + cfg.swing_kd * (qd_ref[3] - (v[6] - v[2]))
+            T.add_dof(6, b, cfg.w_swing, minus=2)
 
-        # Contact points: no acceleration (soft), with damping of residual velocity.
-        Jc_all = np.zeros((8, NQ))
+        # Contact points: no acceleration (soft holonomic constraint), residual velocity damped.
+        Jc_all = self._Jc
         for k in range(4):
             J, jdqd = jac[k]
             Jc_all[2 * k:2 * k + 2] = J
             if active[k]:
-                for a in range(2):
-                    row = np.zeros(NX)
-                    row[:NQ] = J[a]
-                    task(row, -jdqd[a] - cfg.contact_kd * (J[a] @ v), cfg.w_contact)
+                pv = J @ v
+                T.add(J[0], -jdqd[0] - cfg.contact_kd * pv[0], cfg.w_contact)
+                T.add(J[1], -jdqd[1] - cfg.contact_kd * pv[1], cfg.w_contact)
 
         # Hip height along the reference's kinematic hip trajectory while any foot supports.
         if left_contact or pros_contact:
-            _, z_ref, _ = self.ref.hip(s)
-            row = np.zeros(NX)
-            row[1] = 1.0
-            task(row, cfg.height_kp * (z_ref - q[1]) - cfg.height_kd * v[1], cfg.w_height)
+            z_ref = ref.hip(s)[1]
+            T.add_dof(1, cfg.height_kp * (z_ref - q[1]) - cfg.height_kd * v[1], cfg.w_height)
 
-        # Forward speed of the COM while the sound leg can push.
+        # Forward COM speed (integrally corrected command): sound-leg push, or residual-hip drive.
         w_speed = cfg.w_speed if left_contact else (cfg.w_speed_pros if pros_contact else 0.0)
         if w_speed > 0.0:
-            row = np.zeros(NX)
-            row[:NQ] = Jcom[0]
-            task(row, cfg.speed_gain * (self.speed + self.speed_bias - com_v[0]), w_speed)
+            T.add(Jcom[0], cfg.speed_gain * (self.speed + self.speed_bias - com_v[0]), w_speed)
 
-        R = np.array(rows)
-        W = np.array(weights)
-        B = np.array(targets)
-        RW = R * W[:, None]
-        P = 2.0 * (R.T @ RW)
-        qv = -2.0 * (RW.T @ B)
-        P[np.diag_indices(NX)] += self._reg
+        # Eliminate q̈: G = M⁻¹B, g0 = M⁻¹c via MuJoCo's factorised mass matrix (current after
+        # mj_step1), then the tasks on q̈ become tasks on x = (τ_h, f).
+        rhs = self._rhs
+        rhs[NU:NX] = Jc_all
+        rhs[NX] = -h
+        rhs[NX, PROS_DOF] += self.felt_prosthesis_torque
+        mujoco.mj_solveM(sim.model, sim.data, self._sol, rhs)
+        G = self._sol[:NX].T  # (9, 12)
+        g0 = self._sol[NX]
+        Rq, bq, wq = T.rows()
+        R = Rq @ G
+        RW = R * wq[:, None]
+        P = 2.0 * (R.T @ RW) + (2.0 * cfg.w_reg_qdd) * (G.T @ G)
+        qv = -2.0 * (RW.T @ (bq - Rq @ g0)) + (2.0 * cfg.w_reg_qdd) * (G.T @ g0)
+        P[self._diag] += self._reg
+        P *= self._DD  # scaled variables
+        qv *= self._D
 
-        # Constraints.
-        A = self._A
-        A[:NQ, :NQ] = M
-        A[:NQ, NQ + NU:] = -Jc_all.T
-        l = np.empty(self._m)
-        u = np.empty(self._m)
-        rhs = -h.copy()
-        rhs[PROS_DOF] += self.felt_prosthesis_torque
-        l[:NQ] = rhs
-        u[:NQ] = rhs
-        l[NQ:NQ + 8] = -np.inf
-        u[NQ:NQ + 8] = 0.0
-        lb = np.full(NX, -self._big)
-        ub = np.full(NX, self._big)
-        lb[NQ:NQ + NU] = -self.tau_max
-        ub[NQ:NQ + NU] = self.tau_max
-        fmax = 4.0 * sim.weight
+        l, u = self._l, self._u
         for k in range(4):
-            j = NQ + NU + 2 * k
+            j = 8 + NU + 2 * k
             if active[k]:
-                lb[j + 1], ub[j + 1] = 0.0, fmax
+                l[j], u[j] = -self._fmax, self._fmax
+                l[j + 1], u[j + 1] = 0.0, self._fmax
             else:
-                lb[j:j + 2] = 0.0
-                ub[j:j + 2] = 0.0
-        l[NQ + 8:] = lb
-        u[NQ + 8:] = ub
-
-        self.solver.update(Px=P[self._P_rows, self._P_cols], Ax=A[self._A_rows, self._A_cols], q=qv, l=l, u=u)
-        res = self.solver.solve(raise_error=False)
-        # solved (1), solved inaccurate (2) or max-iterations (7): the last ADMM iterate is a usable,
-        # slightly inexact answer; anything else (infeasible, non-finite) keeps the previous torques.
-        if res.info.status_val not in (1, 2, 7) or not np.all(np.isfinite(res.x[NQ:NQ + NU])):
+                l[j:j + 2] = 0.0
+                u[j:j + 2] = 0.0
+        x, ok = self._qp.solve(P[self._P_rows, self._P_cols], qv, l, u)
+        x = x * self._D
+        # ok: solved, solved inaccurate or max-iterations (the last ADMM iterate is a usable,
+        # slightly inexact answer); anything else (infeasible, non-finite) keeps the previous torques.
+        if not ok or not np.all(np.isfinite(x[:NU])):
             self.qp_failures += 1
             tau = self.last_tau
         else:
-            tau = np.clip(res.x[NQ:NQ + NU], -self.tau_max, self.tau_max)
+            tau = np.clip(x[:NU], -self.tau_max, self.tau_max)
         self.last_tau = tau
         return tau
+
+
+class _TaskStack:
+    """Weighted least-squares task rows ``w ‖a·q̈ − b‖²`` on the generalised accelerations, preallocated."""
+
+    def __init__(self, n: int, max_rows: int = 32) -> None:
+        self.R = np.zeros((max_rows, n))
+        self.b = np.zeros(max_rows)
+        self.w = np.zeros(max_rows)
+        self.n = 0
+
+    def clear(self) -> None:
+        self.R[:self.n] = 0.0
+        self.n = 0
+
+    def add(self, row_q: np.ndarray, b: float, w: float) -> None:
+        """A task on the generalised accelerations: ``row_q · q̈ ≈ b``."""
+        i = self.n
+        self.R[i, :len(row_q)] = row_q
+        self.b[i], self.w[i] = b, w
+        self.n = i + 1
+
+    def add_dof(self, dof: int, b: float, w: float, minus: int | None = None) -> None:
+        """``q̈[dof] (− q̈[minus]) ≈ b``."""
+        i = self.n
+        self.R[i, dof] = 1.0
+        if minus is not None:
+            self.R[i, minus] = -1.0
+        self.b[i], self.w[i] = b, w
+        self.n = i + 1
+
+    def rows(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(R, b, w) of the stacked tasks (views)."""
+        n = self.n
+        return self.R[:n], self.b[:n], self.w[:n]
+
+
+class _OSQPKernel:
+    """Fixed-sparsity OSQP problem updated in place every control step.
+
+    Goes through osqp's compiled solver object directly when available (the public ``update`` and
+    ``solve`` wrappers cost as much Python time as the solve itself); falls back to the public API.
+    """
+
+    ACCEPTED = (1, 2, 7)  # solved, solved inaccurate, maximum iterations reached
+
+    def __init__(self, solver: osqp.OSQP) -> None:
+        self.solver = solver
+        self._ext = getattr(solver, "_solver", None)
+        if self._ext is None or not all(hasattr(self._ext, a) for a in ("update_data_vec", "update_data_mat", "solve")):
+            self._ext = None
+
+    def solve(self, Px, q, l, u) -> tuple[np.ndarray, bool]:
+        """Update P (values, same pattern), q and the bounds, then solve (warm-started)."""
+        if self._ext is not None:
+            self._ext.update_data_vec(q=q, l=l, u=u)
+            self._ext.update_data_mat(P_x=Px, P_i=None, A_x=None, A_i=None)
+            self._ext.solve()
+            return self._ext.solution.x, self._ext.info.status_val in self.ACCEPTED
+        self.solver.update(Px=Px, q=q, l=l, u=u)
+        res = self.solver.solve(raise_error=False)
+        return res.x, res.info.status_val in self.ACCEPTED

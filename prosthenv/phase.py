@@ -11,7 +11,8 @@ Stance covers ``s ∈ [0, toe_off)``, swing ``[toe_off, 1]``.
 Events come from the prosthesis insole (vertical ground force) with hysteresis, so a controller that
 only has the prosthesis's sensors sees the same domains: heel strike when the force rises above
 ``on_frac`` body weights once the swing has reached ``min_swing`` and lasted ``min_swing_time``
-(a toe scuff early in the swing is not a heel strike), toe-off when it falls below ``off_frac`` once
+(a toe scuff early in the swing is not a heel strike) with the centre of pressure behind
+``heel_strike_cop_max`` (a toe catching the ground is not a heel strike), toe-off when it falls below ``off_frac`` once
 the stance has passed ``min_stance`` of the gait cycle.
 """
 
@@ -36,6 +37,9 @@ class PhaseEstimator:
     min_swing: float = 0.8
     dt: float = 0.005  # s, update period (the control period)
     min_swing_time: float = 0.25  # s since toe-off before a heel strike is accepted (scuff rejection)
+    #: m, most anterior centre of pressure (from the insole's ankle moment, ``My / Fz``) accepted as
+    #: a heel strike: a toe that catches the ground in late swing is a scuff, not a foot landing.
+    heel_strike_cop_max: float = float("inf")
 
     def reset(self, s: float, hip_x: float, progression_since_start: float = 0.0) -> None:
         """Start at gait phase ``s`` with the hip at ``hip_x``."""
@@ -47,15 +51,16 @@ class PhaseEstimator:
         self.event = ""
         self._t_domain = float("inf")  # time in the current domain (unknown at the start: no lockout)
 
-    def update(self, hip_x: float, foot_fz: float) -> str:
-        """Advance with the current hip position and prosthesis vertical foot force.
+    def update(self, hip_x: float, foot_fz: float, foot_my: float = 0.0) -> str:
+        """Advance with the current hip position and the prosthesis insole (vertical force, ankle
+        moment — positive dorsiflexing, i.e. centre of pressure in front of the ankle).
 
         :return: the event of this update: ``"heel_strike"``, ``"toe_off"`` or ``""``.
         """
         self.event = ""
         self._t_domain += self.dt
         if (self.domain == SWING and self.s >= self.min_swing and self._t_domain >= self.min_swing_time
-                and foot_fz > self.on_frac * self.weight):
+                and foot_fz > self.on_frac * self.weight and foot_my < self.heel_strike_cop_max * foot_fz):
             self.domain, self.x0, self.s_start, self.s = STANCE, hip_x, 0.0, 0.0
             self.heel_strikes += 1
             self.event = "heel_strike"

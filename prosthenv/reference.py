@@ -47,6 +47,7 @@ CONDITIONS = ("slow", "comfortable", "fast")
 TOE_OFF = 0.62
 FROUDE = 0.163
 LATE_SWING_CLEARANCE = 0.01  # m
+TABLE_SIZE = 4096  # points per cycle of the run-time joint-reference table
 REF_JOINTS = ("l_hip", "l_knee", "l_ankle", "r_hip", "p_knee", "p_ankle")
 """Order of the joints returned by :meth:`GaitReference.evaluate` (human joints, then prosthesis)."""
 
@@ -121,6 +122,14 @@ class GaitReference:
             self.hip_offset = math.radians(a_deg)
             self.stride_length, self.hip_height = self._stride_geometry()
         self.stride_time = self.stride_length / self.speed
+        # Run-time tables on uniform phase grids (linear interpolation): the joint reference on
+        # TABLE_SIZE points (max. error vs. the Fourier series < 1e-5 rad, tested) and the
+        # kinematic-walk geometry on its own grid (identical to np.interp on that grid).
+        g = np.linspace(0.0, 1.0, TABLE_SIZE + 1)
+        r = self.leg(g)
+        self._leg_table = np.concatenate([r.q, r.dq_ds, r.d2q_ds2], axis=1)  # (N+1, 9)
+        self._geo = np.stack([self._hip_x, self._hip_z, self._hip_dx, self._heel_rel_x, self._heel_height,
+                              self._heel_rel_dx, self._heel_dz, self._toe_height, self._toe_dz], axis=1)
 
     # -- evaluation --------------------------------------------------------------------------
     def leg(self, s: float | np.ndarray) -> ReferenceSample:
@@ -141,14 +150,29 @@ class GaitReference:
             d2q[..., 0] += on * self.hip_offset * 2 * (np.pi / 0.25) ** 2 * np.cos(2 * ph)
         return ReferenceSample(q, dq, d2q)
 
+    def leg_at(self, s: float) -> np.ndarray:
+        """Tabulated :meth:`leg` at one phase: ``[q(3), dq/ds(3), d²q/ds²(3)]`` (the run-time path)."""
+        x = (s % 1.0) * TABLE_SIZE
+        i = min(int(x), TABLE_SIZE - 1)
+        f = x - i
+        t = self._leg_table
+        return t[i] + f * (t[i + 1] - t[i])
+
     def evaluate(self, s: float) -> ReferenceSample:
-        """Reference of :data:`REF_JOINTS` at prosthesis phase s (left leg at s + 0.5)."""
-        both = self.leg(np.array([(s + 0.5) % 1.0, s % 1.0]))  # rows: left leg, right leg
-        return ReferenceSample(both.q.ravel(), both.dq_ds.ravel(), both.d2q_ds2.ravel())
+        """Reference of :data:`REF_JOINTS` at prosthesis phase s (left leg at s + 0.5; tabulated)."""
+        left, right = self.leg_at(s + 0.5), self.leg_at(s)
+        return ReferenceSample(np.concatenate([left[0:3], right[0:3]]), np.concatenate([left[3:6], right[3:6]]),
+                               np.concatenate([left[6:9], right[6:9]]))
 
     def prosthesis(self, s: float | np.ndarray) -> np.ndarray:
         """Desired prosthesis (knee, ankle) angles [rad] at phase s — what RMSE is measured against."""
+        if np.ndim(s) == 0:
+            return self.leg_at(float(s))[1:3]
         return self.leg(np.asarray(s) % 1.0).q[..., 1:]
+
+    def prosthesis_rate(self, s: float) -> np.ndarray:
+        """d/ds of the desired prosthesis (knee, ankle) angles at phase s."""
+        return self.leg_at(s)[4:6]
 
     def in_stance(self, s: float) -> bool:
         return (s % 1.0) < self.toe_off
@@ -163,25 +187,31 @@ class GaitReference:
         q[3:] = self.evaluate(s % 1.0).q
         return q
 
+    def _geo_at(self, s: float) -> np.ndarray:
+        """Kinematic-walk geometry row at phase s (linear interpolation on the uniform walk grid)."""
+        n = len(self._grid) - 1
+        x = (s % 1.0) * n
+        i = min(int(x), n - 1)
+        f = x - i
+        g = self._geo
+        return g[i] + f * (g[i + 1] - g[i])
+
     def hip(self, s: float) -> tuple[float, float, float]:
         """Kinematic reference hip (x within the stride, height, dx/ds) at phase s ∈ [0, 1)."""
-        s = s % 1.0
-        return (float(np.interp(s, self._grid, self._hip_x)), float(np.interp(s, self._grid, self._hip_z)),
-                float(np.interp(s, self._grid, self._hip_dx)))
+        r = self._geo_at(s)
+        return float(r[0]), float(r[1]), float(r[2])
 
     def sound_heel(self, s: float) -> tuple[float, float, float, float]:
         """Sound-side heel in the kinematic reference walk at prosthesis phase s: (x relative to the
         hip, height of the sphere bottom above the ground, and their derivatives w.r.t. s)."""
-        s = s % 1.0
-        g = self._grid
-        return (float(np.interp(s, g, self._heel_rel_x)), float(np.interp(s, g, self._heel_height)),
-                float(np.interp(s, g, self._heel_rel_dx)), float(np.interp(s, g, self._heel_dz)))
+        r = self._geo_at(s)
+        return float(r[3]), float(r[4]), float(r[5]), float(r[6])
 
     def sound_toe(self, s: float) -> tuple[float, float]:
         """Sound-side toe height above the ground in the reference walk at prosthesis phase s, and
         its derivative w.r.t. s (the prosthesis toe at phase s is ``sound_toe(s + 0.5)``)."""
-        s = s % 1.0
-        return float(np.interp(s, self._grid, self._toe_height)), float(np.interp(s, self._grid, self._toe_dz))
+        r = self._geo_at(s)
+        return float(r[7]), float(r[8])
 
     def phase_at(self, s0: float, progression: float) -> float:
         """Phase reached after the hip progressed ``progression`` metres from phase ``s0`` (monotone)."""
@@ -210,7 +240,7 @@ class GaitReference:
         for i, s in enumerate(grid):
             d.qpos[:] = 0.0
             d.qpos[2] = self.torso_lean
-            d.qpos[3:] = self.evaluate(s % 1.0).q
+            d.qpos[3:] = self.leg(np.array([(s + 0.5) % 1.0, s % 1.0])).q.ravel()  # exact (table not built yet)
             mujoco.mj_kinematics(m, d)
             pts = d.geom_xpos[ids][:, [0, 2]]  # relative to the hip at the origin
             cand = (2, 3) if s < 0.5 else (0, 1)

@@ -49,6 +49,8 @@ strides (prosthesis heel strike to the next) or ``max_time`` seconds.
 ## Arguments (all ``gymnasium.make`` kwargs)
 ``subject`` ("S1", "S2" or a dict height/mass/sex), ``speed`` (m/s, default Froude-scaled ≈ 1.2),
 ``max_strides`` (100), ``max_time`` (s, default from the stride time), ``control_hz`` (200),
+``human_hz`` (100: the virtual human re-solves its QP at this rate and holds its torques in between —
+human motor control is slower than a device's control loop; must divide ``control_hz``),
 ``physics_hz`` (1000), ``obs_mode`` ("prosthesis"|"full"), ``reward_weights`` (dict),
 ``init_noise`` (0.02: uniform initial-state perturbation scale), ``render_mode`` ("rgb_array"),
 ``width``/``height`` of renders.
@@ -86,6 +88,7 @@ class TransfemoralWalkEnv(gym.Env):
 
     def __init__(self, subject: str | dict = "S1", speed: float | None = None, max_strides: int = 100,
                  max_time: float | None = None, control_hz: float = 200.0, physics_hz: float = 1000.0,
+                 human_hz: float = 100.0,
                  obs_mode: str = "prosthesis", reward_weights: dict | None = None, init_noise: float = 0.02,
                  render_mode: str | None = None, width: int = 640, height: int = 480,
                  human_config: HumanConfig | None = None) -> None:
@@ -96,6 +99,10 @@ class TransfemoralWalkEnv(gym.Env):
         ratio = physics_hz / control_hz
         if control_hz <= 0 or physics_hz <= 0 or abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
             raise ValueError(f"physics_hz ({physics_hz}) must be a positive integer multiple of control_hz ({control_hz})")
+        hratio = control_hz / human_hz if human_hz > 0 else 0.0
+        if human_hz <= 0 or abs(hratio - round(hratio)) > 1e-9 or round(hratio) < 1:
+            raise ValueError(f"control_hz ({control_hz}) must be a positive integer multiple of human_hz ({human_hz})")
+        self.human_every = int(round(hratio))
         if not (isinstance(max_strides, int) and max_strides >= 1):
             raise ValueError(f"max_strides must be a positive int, got {max_strides!r}")
         weights = dict(DEFAULT_REWARD_WEIGHTS)
@@ -110,7 +117,8 @@ class TransfemoralWalkEnv(gym.Env):
         self.reference = GaitReference(self.body_model, speed=speed)
         self.human = VirtualHuman(self.sim, self.reference, human_config)
         self.phase = PhaseEstimator(self.reference.phase_at, self.reference.toe_off, self.sim.weight,
-                                    dt=1.0 / control_hz)
+                                    dt=1.0 / control_hz,
+                                    heel_strike_cop_max=0.5 * self.body_model.geometry["toe_x"])
         self.n_substeps = int(round(ratio))
         self.dt = 1.0 / control_hz
         self.max_strides = max_strides
@@ -142,6 +150,8 @@ class TransfemoralWalkEnv(gym.Env):
         self._last_action = np.zeros(2)
         self._clipped = 0
         self._time = 0.0
+        self._step_count = 0
+        self._tau_h = np.zeros(4)
         self._x0 = float(q[0])
         self._contacts = self.sim.contacts()
         self._insole = self.sim.foot_load(self._contacts, "p")
@@ -161,16 +171,19 @@ class TransfemoralWalkEnv(gym.Env):
         sim.begin_step()
         contacts = sim.contacts(forces=False)
         ev = self.phase.event
-        self.human.advance_phase(self.dt, ev == "heel_strike", contacts, ev == "toe_off")
+        self.human.advance_phase(self.dt, ev == "heel_strike", ev == "toe_off")
         self.human.felt_prosthesis_torque = self._last_action
-        tau_h = self.human.torques(contacts)
+        if self._step_count % self.human_every == 0:  # the human re-plans at human_hz (zero-order hold)
+            self._tau_h = self.human.torques(contacts)
+        tau_h = self._tau_h
+        self._step_count += 1
         sim.finish_step(np.concatenate([tau_h, clipped]), self.n_substeps)
         self._last_action = clipped
         self._time += self.dt
 
         self._contacts = sim.contacts()
         self._insole = sim.foot_load(self._contacts, "p")
-        self.phase.update(float(sim.qpos[0]), self._insole[0])
+        self.phase.update(float(sim.qpos[0]), self._insole[0], self._insole[1])
 
         q = sim.qpos
         fall = bool(not np.all(np.isfinite(q)) or q[1] < self._fall_height or abs(q[2]) > 0.7
@@ -198,17 +211,18 @@ class TransfemoralWalkEnv(gym.Env):
         q, v = sim.qpos, sim.qvel
         fz, my = self._insole
         s = ph.s
-        r = ref.leg(s % 1.0)
+        r = ref.leg_at(s)  # [q(3), dq/ds(3), ...] of the prosthesis leg at its phase
         s_dot = max(float(v[0]), 0.0) / ref.hip(s)[2]
+        self._desired = r[1:3].copy()
         obs = [q[7], q[8], v[7], v[8], *sim.socket_imu(), *sim.socket_wrench(), fz, my, s,
-               float(ph.domain == STANCE), r.q[1], r.q[2], r.dq_ds[1] * s_dot, r.dq_ds[2] * s_dot]
+               float(ph.domain == STANCE), r[1], r[2], r[4] * s_dot, r[5] * s_dot]
         if self.obs_mode == "full":
             obs += [*q[1:], *v, *self._contacts.active.astype(float), self.human.phase % 1.0]
         return np.asarray(obs, dtype=np.float32)
 
     def _info(self, fall: bool, terms: dict[str, float]) -> dict[str, Any]:
         sim, ph = self.sim, self.phase
-        desired = self.reference.prosthesis(ph.s)
+        desired = self._desired  # set by _observation at the same phase
         grf = float(self._contacts.force[:, 1].sum())
         return {
             "phase": float(ph.s), "domain": "stance" if ph.domain == STANCE else "swing",

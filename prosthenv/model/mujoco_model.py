@@ -37,12 +37,16 @@ def _geom(body: mujoco.MjsBody, name: str, kind: mujoco.mjtGeom, size, rgba, pos
 
 
 def build_spec(body_model: BodyModel, timestep: float = 0.001, friction: float = 0.9,
-               solref: tuple[float, float] = (0.01, 1.0)) -> mujoco.MjSpec:
+               solref: tuple[float, float] = (0.03, 1.0)) -> mujoco.MjSpec:
     """Return the ``MjSpec`` of the walker on flat ground.
 
     :param timestep: physics step [s] (1 kHz default).
     :param friction: ground–foot sliding friction coefficient.
-    :param solref: MuJoCo contact (time constant [s], damping ratio) of the ground.
+    :param solref: MuJoCo contact (time constant [s], damping ratio) of the ground. 0.03 s,
+        critically damped: a compliant foot–ground contact (shoe/heel pad, prosthetic keel).
+        With MuJoCo's stiffer default-like 0.01 s the heel-strike transient reached 3–6 body
+        weights and its collision losses stalled the small subject S1 (measured: 3/10 falls in
+        100 strides vs 0/10 at 0.03 s).
     """
     spec = mujoco.MjSpec()
     spec.modelname = f"prosthenv_{body_model.subject.name}"
