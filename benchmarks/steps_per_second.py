@@ -1,12 +1,17 @@
 """Env steps per second with `pd` in the loop, as a ratio to gymnasium's Walker2d-v5 (random
 actions), both measured in this run on this machine.
 
-    python benchmarks/steps_per_second.py [--seconds 10]
+The two are measured in alternating rounds (machines here are shared and their speed drifts), and
+the median of the per-round ratios is reported with every round's numbers.
+
+    python benchmarks/steps_per_second.py [--seconds 3] [--rounds 5] [--env-kwargs JSON]
 """
 
 from __future__ import annotations
 
 import argparse
+import json
+import statistics
 import time
 
 import gymnasium as gym
@@ -15,30 +20,44 @@ import prosthenv  # noqa: F401
 from prosthenv.baselines import make_policy
 
 
-def rate(env, act, seconds: float) -> float:
-    obs, _ = env.reset(seed=0)
-    n, t0 = 0, time.perf_counter()
-    while time.perf_counter() - t0 < seconds:
-        obs, _, term, trunc, _ = env.step(act(obs))
-        n += 1
-        if term or trunc:
-            obs, _ = env.reset()
-    return n / (time.perf_counter() - t0)
+class Loop:
+    """A running episode loop that can be resumed for another timed slice."""
+
+    def __init__(self, env: gym.Env, act) -> None:
+        self.env, self.act = env, act
+        self.obs, _ = env.reset(seed=0)
+
+    def rate(self, seconds: float) -> float:
+        n, t0 = 0, time.perf_counter()
+        while time.perf_counter() - t0 < seconds:
+            self.obs, _, term, trunc, _ = self.env.step(self.act(self.obs))
+            n += 1
+            if term or trunc:
+                self.obs, _ = self.env.reset()
+        return n / (time.perf_counter() - t0)
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--seconds", type=float, default=10.0)
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--seconds", type=float, default=3.0, help="seconds per measurement slice")
+    ap.add_argument("--rounds", type=int, default=5)
+    ap.add_argument("--env-kwargs", type=json.loads, default={}, help="kwargs of TransfemoralWalk-v0")
     args = ap.parse_args()
     w = gym.make("Walker2d-v5")
     w.action_space.seed(0)
-    ref = rate(w, lambda o: w.action_space.sample(), args.seconds)
-    env = gym.make("prosthenv/TransfemoralWalk-v0")
+    walker = Loop(w, lambda o: w.action_space.sample())
+    env = gym.make("prosthenv/TransfemoralWalk-v0", **args.env_kwargs)
     pd = make_policy("pd", env)
-    ours = rate(env, lambda o: pd.predict(o)[0], args.seconds)
-    print(f"Walker2d-v5 (random actions): {ref:8.0f} steps/s")
-    print(f"TransfemoralWalk-v0 (pd):     {ours:8.0f} steps/s")
-    print(f"ratio: {ours / ref:.3f}")
+    ours = Loop(env, lambda o: pd.predict(o)[0])
+    walker.rate(0.5), ours.rate(0.5)  # warm-up
+    ratios = []
+    for r in range(args.rounds):
+        a, b = walker.rate(args.seconds), ours.rate(args.seconds)
+        ratios.append(b / a)
+        print(f"round {r}: Walker2d-v5 (random) {a:7.0f} steps/s | TransfemoralWalk-v0 (pd) {b:7.0f} steps/s"
+              f" | ratio {b / a:.3f}", flush=True)
+    print(f"env kwargs: {args.env_kwargs}")
+    print(f"ratio (median of {args.rounds} rounds): {statistics.median(ratios):.3f}")
 
 
 if __name__ == "__main__":

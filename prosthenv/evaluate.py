@@ -61,6 +61,7 @@ def summarize(episodes: list[dict]) -> dict:
         "speed_mps": _mean([e["speed_mps"] for e in episodes]),
         "stride_length_m": _mean([e["stride_length_m"] for e in episodes]),
         "peak_grf_bw": _mean([e["peak_grf_bw"] for e in episodes]),
+        "peak_grf_raw_bw": _mean([e["peak_grf_raw_bw"] for e in episodes]),
     }
 
 

@@ -57,6 +57,8 @@ PROS_DOF = np.array([7, 8])
 #: derived from measured setup *time*, which would make trajectories depend on machine load.
 QP_SETTINGS = dict(verbose=False, warm_starting=True, polishing=False, eps_abs=1e-5, eps_rel=1e-5, max_iter=400,
                    adaptive_rho=True, adaptive_rho_interval=25, check_termination=10)
+# Human joints (l_hip, l_knee, l_ankle, r_hip) in the concatenated [left leg_at, right leg_at] rows.
+_I_Q, _I_DQ, _I_D2Q = np.array([0, 1, 2, 9]), np.array([3, 4, 5, 12]), np.array([6, 7, 8, 15])
 OSQP_INFTY = 1e30  # osqp's infinity (bounds beyond it are clipped by osqp's own wrapper)
 
 
@@ -253,14 +255,14 @@ class VirtualHuman:
         q, v = sim.qpos, sim.qvel
         s = self.phase % 1.0
         s_dot = 1.0 / ref.stride_time
-        r = ref.evaluate(s)
+        both = np.concatenate([ref.leg_at(s + 0.5), ref.leg_at(s)])  # left leg, right leg: [q, q', q''] each
         boost = np.concatenate([self._clearance(s + 0.5), self._clearance(s)[:1]])
         h = sim.data.qfrc_bias
 
         # Reference joint targets at the phase (angles, velocities, accelerations).
-        q_ref = r.q[:NU] + boost
-        qd_ref = r.dq_ds * s_dot
-        qdd_ref = r.d2q_ds2 * (s_dot * s_dot)
+        q_ref = both[_I_Q] + boost
+        qd_ref = both[_I_DQ] * s_dot
+        qdd_ref = both[_I_D2Q] * (s_dot * s_dot)
         T = self._tasks
         T.clear()
 

@@ -4,8 +4,11 @@
   control steps, split by the estimated domain (``stance``/``swing``) and over ``all`` steps.
 * ``strides``: completed prosthesis strides (heel strike to heel strike); ``fell``: the episode ended
   in a fall; ``distance_m``: hip forward travel; ``speed_mps`` = distance / duration.
-* ``stride_length_m``: mean hip travel per completed stride; ``peak_grf_bw``: the largest total
-  vertical ground force (both feet) in body weights, ignoring the first stride (start transient).
+* ``stride_length_m``: mean hip travel per completed stride.
+* ``peak_grf_bw``: vertical ground force (both feet, body weights) as a force plate reports it —
+  the total force averaged over ``GRF_WINDOW_S`` (20 ms, i.e. a ≈ 25 Hz low-pass, typical of gait
+  labs) — its peak within each completed stride after the first, median over strides.
+  ``peak_grf_raw_bw``: the largest unfiltered per-control-step value (impact transients included).
 * ``torque_rms`` / ``torque_peak`` [N·m] of the commanded (clipped) prosthesis torques.
 """
 
@@ -15,6 +18,8 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
+
+GRF_WINDOW_S = 0.02  # s, moving-average window of the force-plate-like vertical GRF
 
 
 @dataclass
@@ -28,6 +33,9 @@ class EpisodeMetrics:
     steps: int = 0
     peak_grf: float = 0.0
     stride_starts: list[float] = field(default_factory=list)
+    _grf_window: list[float] = field(default_factory=list)
+    _stride_grf_peak: float = 0.0
+    stride_grf_peaks: list[float] = field(default_factory=list)
 
     def add(self, info: dict) -> None:
         e = np.asarray(info["actual"]) - np.asarray(info["desired"])
@@ -39,10 +47,19 @@ class EpisodeMetrics:
         self.torque_sq += tau**2
         self.torque_peak = np.maximum(self.torque_peak, np.abs(tau))
         self.steps += 1
+        grf = info["grf_z"] / info["weight"]
+        win = self._grf_window
+        win.append(grf)
+        if len(win) > max(int(round(GRF_WINDOW_S / info.get("dt", 0.005))), 1):
+            win.pop(0)
         if info["event"] == "heel_strike":
             self.stride_starts.append(info["hip_x"])
+            if info["strides"] >= 2:  # a completed stride after the first
+                self.stride_grf_peaks.append(self._stride_grf_peak)
+            self._stride_grf_peak = 0.0
+        self._stride_grf_peak = max(self._stride_grf_peak, sum(win) / len(win))
         if info["strides"] >= 1:
-            self.peak_grf = max(self.peak_grf, info["grf_z"] / info["weight"])
+            self.peak_grf = max(self.peak_grf, grf)
 
     def _rmse(self, joint: int, domains: tuple[str, ...]) -> float | None:
         n = sum(self.counts[d] for d in domains)
@@ -61,7 +78,8 @@ class EpisodeMetrics:
         return {
             "fell": bool(fell), "strides": int(info["strides"]), "duration_s": dur, "distance_m": dist,
             "speed_mps": dist / dur if dur > 0 else 0.0, "stride_length_m": stride_len,
-            "peak_grf_bw": self.peak_grf if info["strides"] >= 1 else None, "rmse": rmse,
+            "peak_grf_bw": float(np.median(self.stride_grf_peaks)) if self.stride_grf_peaks else None,
+            "peak_grf_raw_bw": self.peak_grf if info["strides"] >= 1 else None, "rmse": rmse,
             "torque_rms": np.sqrt(self.torque_sq / n).tolist(), "torque_peak": self.torque_peak.tolist(),
             "clipped_steps": int(info["clipped"]), "qp_failures": int(info.get("qp_failures", 0)),
         }

@@ -57,8 +57,8 @@ class WalkerSim:
         self.sensor_adr = {n: sid(n) for n in ("socket_force", "socket_torque", "socket_acc", "socket_gyro")}
         self._jac = np.zeros((3, m.nv))
         self._jacdot = np.zeros((3, m.nv))
-        self._jacr = np.zeros((3, m.nv))
-        self._jacrdot = np.zeros((3, m.nv))
+        self._jp = np.zeros((4, 3, m.nv))
+        self._jpd = np.zeros((4, 3, m.nv))
         self._f6 = np.zeros(6)
         self.M = np.zeros((m.nv, m.nv))
         assert tuple(mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_ACTUATOR, i) for i in range(m.nu)) == ACTUATED_JOINTS
@@ -109,28 +109,17 @@ class WalkerSim:
         return J, self._jacdot[[0, 2]] @ self.data.qvel
 
     def point_jacobians(self) -> list[tuple[np.ndarray, np.ndarray]]:
-        """(J, J̇q̇) of all four contact points, same as :meth:`point_jacobian` for k = 0..3, with one
-        ``mj_jac``/``mj_jacDot`` per foot: the toe follows from the heel by the planar rigid-body
-        relations ``v_toe = v_heel + ω × r`` and ``a_toe = a_heel + α × r − ω² r``."""
-        m, d, v = self.model, self.data, self.data.qvel
-        out = []
-        for heel, toe in ((0, 1), (2, 3)):
-            b = int(self.contact_body[heel])
-            ph = d.geom_xpos[self.contact_geoms[heel]]
-            r = d.geom_xpos[self.contact_geoms[toe]] - ph
-            mujoco.mj_jac(m, d, self._jac, self._jacr, ph, b)
-            mujoco.mj_jacDot(m, d, self._jacdot, self._jacrdot, ph, b)
-            Jh = self._jac[[0, 2]]
-            jy = self._jacr[1]
-            Jt = Jh.copy()
-            Jt[0] += r[2] * jy
-            Jt[1] -= r[0] * jy
-            ah = self._jacdot[[0, 2]] @ v
-            w = float(jy @ v)
-            al = float(self._jacrdot[1] @ v)
-            at = np.array([ah[0] + r[2] * al - w * w * r[0], ah[1] - r[0] * al - w * w * r[2]])
-            out += [(Jh, ah), (Jt, at)]
-        return out
+        """(J, J̇q̇) of all four contact points, identical to :meth:`point_jacobian` for k = 0..3
+        (batched: the MuJoCo calls write into one preallocated buffer)."""
+        m, d = self.model, self.data
+        pos = d.geom_xpos[self.contact_geoms]
+        for k in range(4):
+            b = int(self.contact_body[k])
+            mujoco.mj_jac(m, d, self._jp[k], None, pos[k], b)
+            mujoco.mj_jacDot(m, d, self._jpd[k], None, pos[k], b)
+        J = self._jp[:, [0, 2], :]  # (4, 2, nv) copy
+        jd = self._jpd[:, [0, 2], :] @ d.qvel  # (4, 2)
+        return [(J[k], jd[k]) for k in range(4)]
 
     def contact_point_pos(self) -> np.ndarray:
         """(4, 2) world x–z of the contact-sphere centres."""

@@ -44,7 +44,8 @@ strides (prosthesis heel strike to the next) or ``max_time`` seconds.
 ``phase``, ``domain`` ("stance"/"swing"), ``desired`` and ``actual`` prosthesis angles (rad),
 ``fall``, ``strides``, ``reward_terms``, ``clipped`` (count this episode), ``torque`` (applied),
 ``time``, ``hip_x``, ``grf_z`` (total vertical ground force, N), ``weight`` (N), ``human_phase``,
-``event`` ("heel_strike"/"toe_off"/"").
+``event`` ("heel_strike"/"toe_off"/""), ``qp_failures`` (human QP steps that kept the previous
+torques), ``dt`` (control period, s).
 
 ## Arguments (all ``gymnasium.make`` kwargs)
 ``subject`` ("S1", "S2" or a dict height/mass/sex), ``speed`` (m/s, default Froude-scaled ≈ 1.2),
@@ -231,7 +232,7 @@ class TransfemoralWalkEnv(gym.Env):
             "torque": self._last_action.copy(), "time": self._time, "hip_x": float(sim.qpos[0]),
             "distance": float(sim.qpos[0]) - self._x0, "grf_z": grf, "weight": sim.weight,
             "human_phase": float(self.human.phase % 1.0), "event": ph.event,
-            "qp_failures": self.human.qp_failures,
+            "qp_failures": self.human.qp_failures, "dt": self.dt,
         }
 
     def render(self):
