@@ -77,6 +77,8 @@ def test_bad_kwargs():
         gym.make("prosthenv/TransfemoralWalk-v0", reward_weights={"speed": 1.0})
     with pytest.raises(ValueError, match="integer multiple"):
         gym.make("prosthenv/TransfemoralWalk-v0", control_hz=300)
+    with pytest.raises(ValueError, match="human_hz"):
+        gym.make("prosthenv/TransfemoralWalk-v0", human_hz=75)
 
 
 def test_reward_terms_in_info(make_env):
