@@ -13,12 +13,14 @@ from typing import Callable
 import gymnasium as gym
 
 from prosthenv.baselines.base import Policy
+from prosthenv.baselines.impedance import OSL_PUBLISHED, ImpedanceFSMConfig, ImpedanceFSMPolicy
 from prosthenv.baselines.passive import PassivePolicy
 from prosthenv.baselines.pd import PDConfig, PDPolicy
 
 _REGISTRY: dict[str, Callable[[gym.Env], Policy]] = {
     "passive": PassivePolicy,
     "pd": PDPolicy,
+    "impedance-fsm": lambda env: ImpedanceFSMPolicy(env, OSL_PUBLISHED),
 }
 
 
@@ -40,4 +42,4 @@ def make_policy(name: str, env: gym.Env) -> Policy:
     return _REGISTRY[name](env)
 
 
-__all__ = ["Policy", "PDConfig", "PDPolicy", "PassivePolicy", "make_policy", "list_policies", "register_policy"]
+__all__ = ["Policy", "ImpedanceFSMConfig", "ImpedanceFSMPolicy", "PDConfig", "PDPolicy", "PassivePolicy", "make_policy", "list_policies", "register_policy"]
