@@ -1,36 +1,44 @@
 """The virtual human: a whole-body inverse-dynamics QP that drives the four human joints.
 
-Every control step the human solves one QP (osqp, warm-started, fixed sparsity) over
-``x = (q̈ ∈ R⁹, τ_h ∈ R⁴, f ∈ R⁸)`` — generalised accelerations, the human's joint torques (l_hip,
-l_knee, l_ankle, r_hip) and the x–z ground forces at the four heel/toe points:
+At ``human_hz`` (env kwarg, 100 Hz by default; torques held in between) the human solves one QP
+(osqp, warm-started, fixed sparsity) for its joint torques τ_h (l_hip, l_knee, l_ankle, r_hip) and
+the x–z ground forces f at the four heel/toe points:
 
-    min  Σ_i w_i ‖A_i x − b_i‖² + regularisation
+    min  Σ_i w_i ‖A_i q̈ − b_i‖² + regularisation
     s.t. M q̈ + h = S_hᵀ τ_h + S_pᵀ τ_p + J_cᵀ f                (floating-base dynamics, thesis eq. 3.22)
-         |f_x| ≤ μ f_z,  0 ≤ f_z  for touching points;  f = 0 for the others
+         |f_x| ≤ μ f_z,  0 ≤ f_z  for supporting points;  f = 0 for the others
          |τ_h| ≤ τ_max                                       (human-plausible limits, params.py)
 
-Tasks (``A_i x ≈ b_i``), all with PD feedback on the reference gait:
+The dynamics are satisfied exactly by eliminating q̈ = M⁻¹(S_hᵀτ_h + J_cᵀf + S_pᵀτ_p − h) (MuJoCo's
+factorised mass matrix), so the QP has 12 variables (scaled to τ_max and body weight) and a
+constant constraint matrix.
+
+Tasks (``A_i q̈ ≈ b_i``), all with PD feedback on the reference gait:
   * trunk pitch held at the reference lean (the torso is *unactuated*: only hip torques reach it);
-  * contact points that touch the ground do not accelerate (soft holonomic constraint, as in the
-    thesis's ID-CLF-QP, eq. 3.30);
-  * every human joint tracks the WBDS reference at the current phase; the swing leg's hip tracks a
-    *world-frame* thigh angle (SIMBICON, Yin et al. 2007) shifted by foot-placement feedback
-    ``Δ = k_v (v_com − v_target) + k_d (x_com − x_com,ref)`` (Raibert / SIMBICON style), so a push or
-    a speed error is caught by the next step;
-  * while the sound foot is on the ground, a forward-velocity task on the COM (the human pushes with
-    the sound ankle and leg to walk at the target speed).
+  * supporting contact points do not accelerate (soft holonomic constraint, as in the thesis's
+    ID-CLF-QP, eq. 3.30). A foot touching the ground in mid-swing (a scuff) is *not* support: it
+    keeps being swung, its contact acts as a disturbance;
+  * every human joint tracks the WBDS reference at the human's phase; the prosthesis-side swing hip
+    tracks a *world-frame* thigh angle (SIMBICON, Yin et al. 2007) shifted by foot-placement
+    feedback ``Δ = k_v (v_com − v_target)``; the sound swing foot follows the reference walk's heel
+    path relative to the hip (shifted by ``k_x (v_com − v_target)``, Raibert-style) and its heel and
+    toe heights relative to the *ground* plus a clearance margin; the prosthetic toe gets a
+    clearance task that only the residual hip and the stance leg can serve;
+  * hip height along the reference walk while a foot supports;
+  * forward COM speed at the target plus an integral correction of the stride-averaged speed error
+    (a person keeps their mean speed): pushed by the sound leg, and more weakly by the residual hip
+    while only the prosthesis supports.
 
 Phase: the human keeps its own gait phase (:meth:`VirtualHuman.advance_phase`): by default
 driven by hip progression through the reference's kinematic map (state-based, like the thesis's
-eq. 3.27), bounded to 0.6–1.5 × the target cadence, and entrained to the prosthesis heel strikes.
-The sound-side swing foot is controlled in Cartesian space relative to the *ground* (heel and toe
-heights of the reference walk plus a clearance margin), so hip-height errors do not cause early
-touchdowns; the prosthetic toe gets a soft clearance task that only the residual hip can serve.
+eq. 3.27), bounded to 0.6–1.5 × the target cadence, and entrained to the prosthesis heel strikes and
+toe-offs it feels through the socket.
 
 What the human knows: its own body and the device's inertia (the full model), the ground contacts
-it feels, and the prosthesis torque it *feels* through the socket — the torque the device applied
-during the previous control period (documented "feeling the device" input, one control period of
-latency). It never reads the prosthesis policy. No external forces, welds or kinematic playback.
+it feels, the prosthesis heel-strike/toe-off events, and the prosthesis torque it *feels* through
+the socket — the torque the device applied during the previous control period (documented
+"feeling the device" input, one control period of latency). It never reads the prosthesis policy.
+No external forces, welds or kinematic playback.
 """
 
 from __future__ import annotations
