@@ -13,7 +13,7 @@ from typing import Callable
 import gymnasium as gym
 
 from prosthenv.baselines.base import Policy
-from prosthenv.baselines.impedance import OSL_PUBLISHED, ImpedanceFSMConfig, ImpedanceFSMPolicy
+from prosthenv.baselines.impedance import OSL_PUBLISHED, TUNED, ImpedanceFSMConfig, ImpedanceFSMPolicy
 from prosthenv.baselines.passive import PassivePolicy
 from prosthenv.baselines.pd import PDConfig, PDPolicy
 
@@ -21,6 +21,7 @@ _REGISTRY: dict[str, Callable[[gym.Env], Policy]] = {
     "passive": PassivePolicy,
     "pd": PDPolicy,
     "impedance-fsm": lambda env: ImpedanceFSMPolicy(env, OSL_PUBLISHED),
+    "impedance-fsm-tuned": lambda env: ImpedanceFSMPolicy(env, TUNED),
 }
 
 

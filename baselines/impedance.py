@@ -1,4 +1,4 @@
-"""``impedance-fsm``: the 4-state impedance finite-state machine with the published OSL parameters.
+"""``impedance-fsm`` / ``impedance-fsm-tuned``: the 4-state impedance finite-state machine.
 
 Per joint and state (``../shared/reference/impedance-fsm-osl.md``, Open Source Leg walking
 controller; the same numbers as MyoSuite's MyoChallenge-2024 prosthesis controller):
@@ -16,8 +16,8 @@ load cell's axial force ``fz`` (negative under load, as in the published code an
 
 The machine reads only the device's own sensors (no phase estimate, no reference). ``BW`` is the
 user's body weight (``subject.mass · g``, configured on the device for its user). Torques are clipped to the device
-limits. :data:`OSL_PUBLISHED` holds the published parameters. (A variant tuned for our model,
-``impedance-fsm-tuned``, is future work: see results/STATUS.md for why the published one falls.)
+limits. :data:`OSL_PUBLISHED` holds the published parameters (``impedance-fsm``), :data:`TUNED`
+the same machine tuned for our model (``impedance-fsm-tuned``; how: its docstring).
 """
 
 from __future__ import annotations
@@ -66,6 +66,20 @@ OSL_PUBLISHED = ImpedanceFSMConfig(
            JointImpedance(7.949, 0.0, 25.0), JointImpedance(7.949, 0.0, 15.0)),
 )
 """The published Open Source Leg parameters (for a 60 kg user; thresholds scale with BW)."""
+
+
+TUNED = ImpedanceFSMConfig(
+    knee=(JointImpedance(1550.3, 30.0, 3.0), JointImpedance(664.8, 30.0, 28.4),
+          JointImpedance(181.8, 12.0, 51.6), JointImpedance(150.8, 12.0, 8.2)),
+    ankle=(JointImpedance(291.2, 10.0, 3.7), JointImpedance(297.9, 10.0, -8.9),
+           JointImpedance(80.9, 6.0, 13.0), JointImpedance(80.9, 6.0, -0.2)),
+)
+"""The same machine and thresholds, stiffnesses/equilibria tuned for our model in two stages:
+``python scripts/tune_impedance_fsm.py --samples 80 --seed 0`` (random search over the script's
+ranges; S1, training seeds 100–102, 20 strides) and ``--samples 40 --seed 1 --subjects S1,S2
+--strides 30 --around <best of stage 1>`` (±20 % refinement on both subjects); ranked by strides
+walked, then knee + ankle RMSE; dampings fixed at the `pd` baseline's per-domain values. Stiffer than published: the AMPRO3-like device and a 66–75 kg user
+need a stance knee of ≈ 1300 N·m/rad (published ≈ 99: the knee buckles, see results/)."""
 
 
 class ImpedanceFSMPolicy:

@@ -43,3 +43,12 @@ def test_fsm_cycles_through_states_and_scales_thresholds_with_weight():
     pol.reset()
     tau, _ = pol.predict(_obs(15, -2, 0, 0.5, bw, True))
     assert abs(tau[0] - (-99.372 * math.radians(15 - 5))) < 1e-3
+
+
+def test_published_gains_fall_tuned_gains_walk():
+    from prosthenv.evaluate import evaluate
+
+    pub = evaluate("impedance-fsm", "prosthenv/TransfemoralWalk-v0", {}, episodes=1, strides=10, seed=0)
+    tuned = evaluate("impedance-fsm-tuned", "prosthenv/TransfemoralWalk-v0", {}, episodes=1, strides=10, seed=0)
+    assert pub["episodes"][0]["fell"] and pub["episodes"][0]["strides"] < 3
+    assert not tuned["episodes"][0]["fell"] and tuned["episodes"][0]["strides"] == 10

@@ -1,0 +1,98 @@
+"""Random search for the ``impedance-fsm-tuned`` parameters (reproducible; prints the best config).
+
+The state machine and its transition thresholds stay as published (Open Source Leg); stiffnesses
+and equilibrium angles per state are drawn from the ranges below (dampings fixed at the `pd`
+baseline's per-domain values), each candidate is run on S1 *training* seeds (100–102, never the
+evaluation seeds 0–4) for up to 20 strides, and ranked by (mean strides walked, −knee/ankle RMSE).
+``--around`` refines around a found configuration (relative perturbations), optionally on both
+subjects and more strides.
+
+    python scripts/tune_impedance_fsm.py [--samples 80] [--seed 0] [--workers 2]
+    python scripts/tune_impedance_fsm.py --around '{...best...}' --subjects S1,S2 --strides 30
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import multiprocessing as mp
+
+import numpy as np
+
+# (low, high) per parameter: knee/ankle stiffness [N·m/rad] and equilibrium [deg] of states 1–4.
+RANGES = {
+    "knee_k1": (300.0, 2000.0), "knee_eq1": (0.0, 15.0),
+    "knee_k2": (100.0, 1500.0), "knee_eq2": (5.0, 30.0),
+    "knee_k3": (50.0, 300.0), "knee_eq3": (40.0, 70.0),
+    "knee_k4": (50.0, 300.0), "knee_eq4": (0.0, 10.0),
+    "ankle_k1": (100.0, 600.0), "ankle_eq1": (-5.0, 5.0),
+    "ankle_k2": (100.0, 600.0), "ankle_eq2": (-25.0, -5.0),
+    "ankle_k34": (50.0, 200.0), "ankle_eq3": (0.0, 15.0), "ankle_eq4": (0.0, 10.0),
+}
+DAMPING = {"knee_stance": 30.0, "knee_swing": 12.0, "ankle_stance": 10.0, "ankle_swing": 6.0}
+TRAIN_SEEDS = (100, 101, 102)
+SETTINGS = {"subjects": ("S1",), "strides": 20}
+
+
+def config_from(p: dict):
+    from prosthenv.baselines.impedance import OSL_PUBLISHED, JointImpedance
+    from dataclasses import replace
+
+    d = DAMPING
+    knee = (JointImpedance(p["knee_k1"], d["knee_stance"], p["knee_eq1"]),
+            JointImpedance(p["knee_k2"], d["knee_stance"], p["knee_eq2"]),
+            JointImpedance(p["knee_k3"], d["knee_swing"], p["knee_eq3"]),
+            JointImpedance(p["knee_k4"], d["knee_swing"], p["knee_eq4"]))
+    ankle = (JointImpedance(p["ankle_k1"], d["ankle_stance"], p["ankle_eq1"]),
+             JointImpedance(p["ankle_k2"], d["ankle_stance"], p["ankle_eq2"]),
+             JointImpedance(p["ankle_k34"], d["ankle_swing"], p["ankle_eq3"]),
+             JointImpedance(p["ankle_k34"], d["ankle_swing"], p["ankle_eq4"]))
+    return replace(OSL_PUBLISHED, knee=knee, ankle=ankle)
+
+
+def score(job: tuple[dict, tuple[str, ...], int]) -> tuple[float, float, dict]:
+    import gymnasium as gym
+
+    import prosthenv  # noqa: F401
+    from prosthenv.baselines.impedance import ImpedanceFSMPolicy
+    from prosthenv.evaluate import run_episode
+
+    p, subjects, max_strides = job
+    recs = []
+    for subject in subjects:
+        env = gym.make("prosthenv/TransfemoralWalk-v0", subject=subject, max_strides=max_strides)
+        pol = ImpedanceFSMPolicy(env, config_from(p))
+        recs += [run_episode(env, pol, s) for s in TRAIN_SEEDS]
+    strides = float(np.mean([r["strides"] for r in recs]))
+    rmse = float(np.mean([(r["rmse"]["knee"]["all"] or 1.0) + (r["rmse"]["ankle"]["all"] or 1.0) for r in recs]))
+    return strides, rmse, p
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--samples", type=int, default=80)
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--subjects", default="S1", help="comma-separated training subjects")
+    ap.add_argument("--strides", type=int, default=20)
+    ap.add_argument("--around", type=json.loads, default=None,
+                    help="refine: sample within ±spread (relative) of this parameter dict instead of RANGES")
+    ap.add_argument("--spread", type=float, default=0.2)
+    args = ap.parse_args()
+    rng = np.random.default_rng(args.seed)
+    if args.around is None:
+        cands = [{k: round(float(rng.uniform(lo, hi)), 1) for k, (lo, hi) in RANGES.items()} for _ in range(args.samples)]
+    else:
+        c0 = args.around
+        cands = [c0] + [{k: round(float(v + rng.uniform(-args.spread, args.spread) * max(abs(v), 5.0)), 1)
+                         for k, v in c0.items()} for _ in range(args.samples - 1)]
+    subjects = tuple(args.subjects.split(","))
+    with mp.Pool(args.workers) as pool:
+        results = pool.map(score, [(c, subjects, args.strides) for c in cands])
+    results.sort(key=lambda r: (-r[0], r[1]))
+    for s, e, p in results[:5]:
+        print(f"strides {s:5.1f}  rmse(knee+ankle) {e:.3f}  {json.dumps(p)}")
+
+
+if __name__ == "__main__":
+    main()
