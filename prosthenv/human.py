@@ -48,10 +48,9 @@ from dataclasses import dataclass
 
 import mujoco
 import numpy as np
-import osqp
-import scipy.sparse as sp
 
 from prosthenv.params import CONTACT_RADIUS, human_torque_limits
+from prosthenv.qp import OSQP_INFTY, DenseQP
 from prosthenv.reference import GaitReference
 from prosthenv.sim import WalkerSim
 
@@ -61,13 +60,10 @@ NF = 8
 NX = NU + NF  # QP variables: human torques and contact forces (q̈ is eliminated)
 HUMAN_DOF = np.array([3, 4, 5, 6])  # l_hip, l_knee, l_ankle, r_hip
 PROS_DOF = np.array([7, 8])
-#: osqp settings of the human's QP. ``adaptive_rho_interval`` must be fixed: its default (0) is
-#: derived from measured setup *time*, which would make trajectories depend on machine load.
-QP_SETTINGS = dict(verbose=False, warm_starting=True, polishing=False, eps_abs=1e-5, eps_rel=1e-5, max_iter=400,
-                   adaptive_rho=True, adaptive_rho_interval=25, check_termination=10)
+#: osqp settings of the human's QP (on top of :data:`prosthenv.qp.DEFAULT_SETTINGS`).
+QP_SETTINGS: dict = {}
 # Human joints (l_hip, l_knee, l_ankle, r_hip) in the concatenated [left leg_at, right leg_at] rows.
 _I_Q, _I_DQ, _I_D2Q = np.array([0, 1, 2, 9]), np.array([3, 4, 5, 12]), np.array([6, 7, 8, 15])
-OSQP_INFTY = 1e30  # osqp's infinity (bounds beyond it are clipped by osqp's own wrapper)
 
 
 @dataclass(frozen=True)
@@ -156,22 +152,17 @@ class VirtualHuman:
             A[2 * k, NU + 2 * k:NU + 2 * k + 2] = (1.0, -mu)
             A[2 * k + 1, NU + 2 * k:NU + 2 * k + 2] = (-1.0, -mu)
         A[8:, :] = np.eye(NX)
-        P = np.triu(np.ones((NX, NX)))
-        self._P_pattern = sp.csc_matrix(P)
-        self._P_rows, self._P_cols = self._pattern_indices(self._P_pattern)
-        self.solver = osqp.OSQP()
         self._l, self._u = np.zeros(self._m), np.zeros(self._m)
         self._l[:8], self._u[:8] = -OSQP_INFTY, 0.0
         # Variables are solved in scaled units x = D x̃ (torques in τ_max, forces in body weights):
         # osqp's Ruiz scaling is fixed at setup, so without this the changing P is badly conditioned.
         self._D = np.concatenate([self.tau_max, np.full(NF, self.sim.weight)])
         self._l[8:8 + NU], self._u[8:8 + NU] = -1.0, 1.0
-        self.solver.setup(P=sp.csc_matrix(P + np.eye(NX)), q=np.zeros(NX), A=sp.csc_matrix(A),
-                          l=self._l.copy(), u=self._u.copy(), **QP_SETTINGS)
+        self._qp = DenseQP(np.triu(np.ones((NX, NX))) + np.eye(NX), A, self._l.copy(), self._u.copy(),
+                           A_mask=A != 0.0, **QP_SETTINGS)
         c = self.cfg
         self._reg = 2.0 * np.concatenate([np.full(NU, c.w_reg_tau), np.full(NF, c.w_reg_f)])
         self._diag = np.diag_indices(NX)
-        self._qp = _OSQPKernel(self.solver)
         self._tasks = _TaskStack(NQ)
         self._Jc = np.zeros((8, NQ))
         self._fmax = 4.0  # body weights (scaled units)
@@ -179,12 +170,6 @@ class VirtualHuman:
         self._rhs = np.zeros((NX + 1, NQ))  # rows: columns of B, then c (for mj_solveM)
         self._rhs[np.arange(NU), HUMAN_DOF] = 1.0
         self._sol = np.zeros((NX + 1, NQ))
-
-    @staticmethod
-    def _pattern_indices(M: sp.csc_matrix) -> tuple[np.ndarray, np.ndarray]:
-        rows = M.indices.copy()
-        cols = np.repeat(np.arange(M.shape[1]), np.diff(M.indptr))
-        return rows, cols
 
     # -- phase -------------------------------------------------------------------------------
     def advance_phase(self, dt: float, prosthesis_heel_strike: bool, prosthesis_toe_off: bool = False) -> float:
@@ -367,7 +352,7 @@ class VirtualHuman:
             else:
                 l[j:j + 2] = 0.0
                 u[j:j + 2] = 0.0
-        x, ok = self._qp.solve(P[self._P_rows, self._P_cols], qv, l, u)
+        x, ok = self._qp.solve(P, qv, l, u)
         x = x * self._D
         # ok: solved, solved inaccurate or max-iterations (the last ADMM iterate is a usable,
         # slightly inexact answer); anything else (infeasible, non-finite) keeps the previous torques.
@@ -413,30 +398,3 @@ class _TaskStack:
         """(R, b, w) of the stacked tasks (views)."""
         n = self.n
         return self.R[:n], self.b[:n], self.w[:n]
-
-
-class _OSQPKernel:
-    """Fixed-sparsity OSQP problem updated in place every control step.
-
-    Goes through osqp's compiled solver object directly when available (the public ``update`` and
-    ``solve`` wrappers cost as much Python time as the solve itself); falls back to the public API.
-    """
-
-    ACCEPTED = (1, 2, 7)  # solved, solved inaccurate, maximum iterations reached
-
-    def __init__(self, solver: osqp.OSQP) -> None:
-        self.solver = solver
-        self._ext = getattr(solver, "_solver", None)
-        if self._ext is None or not all(hasattr(self._ext, a) for a in ("update_data_vec", "update_data_mat", "solve")):
-            self._ext = None
-
-    def solve(self, Px, q, l, u) -> tuple[np.ndarray, bool]:
-        """Update P (values, same pattern), q and the bounds, then solve (warm-started)."""
-        if self._ext is not None:
-            self._ext.update_data_vec(q=q, l=l, u=u)
-            self._ext.update_data_mat(P_x=Px, P_i=None, A_x=None, A_i=None)
-            self._ext.solve()
-            return self._ext.solution.x, self._ext.info.status_val in self.ACCEPTED
-        self.solver.update(Px=Px, q=q, l=l, u=u)
-        res = self.solver.solve(raise_error=False)
-        return res.x, res.info.status_val in self.ACCEPTED
