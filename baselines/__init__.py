@@ -13,6 +13,8 @@ from typing import Callable
 import gymnasium as gym
 
 from prosthenv.baselines.base import Policy
+from prosthenv.baselines.idclfqp import VARIANTS as IDCLFQP_VARIANTS
+from prosthenv.baselines.idclfqp import IDCLFQPConfig, IDCLFQPPolicy
 from prosthenv.baselines.impedance import OSL_PUBLISHED, TUNED, ImpedanceFSMConfig, ImpedanceFSMPolicy
 from prosthenv.baselines.passive import PassivePolicy
 from prosthenv.baselines.pd import PDConfig, PDPolicy
@@ -23,6 +25,8 @@ _REGISTRY: dict[str, Callable[[gym.Env], Policy]] = {
     "impedance-fsm": lambda env: ImpedanceFSMPolicy(env, OSL_PUBLISHED),
     "impedance-fsm-tuned": lambda env: ImpedanceFSMPolicy(env, TUNED),
 }
+for _v in IDCLFQP_VARIANTS:  # one implementation, configured: idclfqp-nosensor, -forceest, -sensor, -ess
+    _REGISTRY[f"idclfqp-{_v}"] = (lambda v: lambda env: IDCLFQPPolicy(env, IDCLFQPConfig(variant=v)))(_v)
 
 
 def register_policy(name: str, factory: Callable[[gym.Env], Policy]) -> None:
@@ -43,4 +47,4 @@ def make_policy(name: str, env: gym.Env) -> Policy:
     return _REGISTRY[name](env)
 
 
-__all__ = ["Policy", "ImpedanceFSMConfig", "ImpedanceFSMPolicy", "PDConfig", "PDPolicy", "PassivePolicy", "make_policy", "list_policies", "register_policy"]
+__all__ = ["Policy", "IDCLFQPConfig", "IDCLFQPPolicy", "ImpedanceFSMConfig", "ImpedanceFSMPolicy", "PDConfig", "PDPolicy", "PassivePolicy", "make_policy", "list_policies", "register_policy"]

@@ -1,0 +1,307 @@
+"""The prosthesis-subsystem ID-CLF-QP family (thesis eqs. 3.30, 6.33–6.34, 7.1–7.5, 8.1, 9.1).
+
+One implementation, configured by what the controller knows about the forces on the prosthesis
+(:class:`IDCLFQPConfig.variant`):
+
+The variants differ in *stance* (as in the thesis's chapters 7–8, where the QP runs in stance and a
+fixed-base feedback linearisation in swing). In swing every variant uses the same QP with the
+socket held (x, z, pitch; its reaction is λ): with the measured socket wrench treated as known the
+swing knee tracked badly (RMSE 0.23 rad, measured) because that wrench is not exogenous — the thigh
+reacts instantly to the knee torque.
+
+* ``nosensor`` — ground forces from holonomic constraints (the foot is held, wrench
+  ``λ = (F_x, F_z, M_y)`` at the ankle), socket force taken as 0 (thesis "No Sensor").
+* ``forceest`` — as ``nosensor`` plus the residual-dynamics force estimate of eqs. 7.1–7.3:
+  ``F̂_{k−1} = D_s (q̈_est − q̈_exp)`` with ``q̈_exp = D_s⁻¹(−H_s + B_s u_{k−1} + J_csᵀ λ̄_{k−1})``
+  (λ̄: the holonomic-constraint force under ``u_{k−1}``), averaged over a window of ``N`` steps.
+* ``sensor`` — measured socket wrench (load cell) ``J_fsᵀ F_f`` plus insole vertical force and pitch
+  moment; only the horizontal ground force ``λ_x`` is solved for (eq. 8.1 / 9.1).
+* ``ess`` — ``sensor`` plus the estimate-to-state-stability term of chapter 6 in the CLF bound:
+  ``L_F V + L_G V μ ≤ −(γ/ε) V − (1/ε̄) ‖L_G V J_y κ(q)‖² + ζ`` (κ evaluated at the current state
+  instead of an offline bound κ̄).
+
+QP (osqp, warm-started), decision variables ``Y = (q̈_s ∈ R⁵, u ∈ R², λ ∈ R³, ζ)``:
+
+    min  ‖q̈_j − ν_pd‖² + w_c ‖J_c q̈_s + J̇_c q̇_s‖² + σ_u ‖u‖² + σ_λ ‖λ‖² + ρ ζ + σ_ζ ζ²
+    s.t. D_s q̈_s + H_s = B_s u + J_cᵀ λ + F_known                    (subsystem dynamics, eq. 4.10)
+         L_F V + L_G V (q̈_j − ÿ_d) ≤ −(λ_min(Q)/(ε λ_max(P))) V + ζ     (RES-CLF, eq. 3.30)
+         |u| ≤ u_max,  ζ ≥ 0
+
+Outputs ``y = q_j − q_j^d(s)`` (knee, ankle; relative degree 2), ``η = (y, ẏ)``; ``P`` solves the CARE
+``FᵀP + PF − PGGᵀP + Q = 0`` of the double integrator, ``P_ε = I_ε P I_ε`` with
+``I_ε = diag(I/ε, I)`` (eq. 5.8), ``V = ηᵀ P_ε η``; ``ν_pd = ÿ_d − K_p y − K_d ẏ`` (eq. 7.4, stable signs).
+
+State estimate (what the device measures): socket pitch and pitch rate from the IMU, joint angles
+and velocities from the encoders. The socket's linear position/velocity are not needed — the
+dynamics are Galilean-invariant — and are set to zero; linear acceleration (force estimator only)
+comes from the IMU's accelerometer. Desired outputs come from the device's own copy of the
+reference gait at the estimated phase; desired velocities as in the observation, and the phase rate
+for the feed-forward acceleration from the phase estimate's increments.
+The controller's model is the prosthesis subsystem of :func:`prosthenv.model.pinocchio_model.prosthesis_model`
+built from the env's body model. The thesis gives no numbers for ε, Q, gains or weights; ours are
+in :class:`IDCLFQPConfig`.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from dataclasses import dataclass
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+import pinocchio as pin
+from scipy.linalg import solve_continuous_are
+
+from prosthenv.envs.observation import index
+from prosthenv.model.pinocchio_model import prosthesis_model
+from prosthenv.params import GRAVITY
+from prosthenv.qp import DenseQP
+from prosthenv.reference import GaitReference
+
+VARIANTS = ("nosensor", "forceest", "sensor", "ess")
+NQ, NU, NL = 5, 2, 3
+NY = NQ + NU + NL + 1  # + ζ
+
+
+@dataclass(frozen=True)
+class IDCLFQPConfig:
+    """Everything the thesis leaves unspecified (one place)."""
+
+    variant: str = "sensor"
+    eps: float = 0.03  # RES-CLF ε (rate ~ 1/ε): ≈ the `pd` baseline's swing-knee bandwidth
+    q_weights: tuple[float, float] = (1.0, 1.0)  # CARE Q = diag(q_y I, q_v I)
+    kp: float | None = None  # ν_pd gains [1/s², 1/s]; default 1/ε², 2/ε (critically damped)
+    kd: float | None = None
+    w_contact: float = 30.0  # soft holonomic constraint weight (10: swing knee RMSE 0.11; 300: falls)
+    sigma_u: float = 1e-5
+    sigma_lambda: float = 1e-7
+    rho: float = 100.0  # linear penalty on the CLF relaxation ζ
+    sigma_zeta: float = 1e-2
+    window: int = 1  # force-estimator averaging window N (thesis: 1 in simulation, 10/30 on hardware)
+    eps_bar: float = 50.0  # ESS ε̄
+    stance_load: float = 0.05  # × BW of insole force that makes the foot a contact
+
+    def __post_init__(self) -> None:
+        if self.variant not in VARIANTS:
+            raise ValueError(f"unknown ID-CLF-QP variant {self.variant!r}; allowed: {VARIANTS}")
+        if not 0.0 < self.eps < 1.0:
+            raise ValueError(f"eps must be in (0, 1), got {self.eps}")
+        if self.window < 1:
+            raise ValueError(f"window must be >= 1, got {self.window}")
+
+
+def res_clf(eps: float, q_weights: tuple[float, float]) -> tuple[np.ndarray, float]:
+    """``(P_ε, γ)`` of the RES-CLF for two relative-degree-2 outputs (CARE, eq. 5.8)."""
+    F = np.block([[np.zeros((2, 2)), np.eye(2)], [np.zeros((2, 2)), np.zeros((2, 2))]])
+    G = np.vstack([np.zeros((2, 2)), np.eye(2)])
+    Q = np.diag([q_weights[0]] * 2 + [q_weights[1]] * 2)
+    P = solve_continuous_are(F, G, Q, np.eye(2))
+    I_eps = np.diag([1.0 / eps] * 2 + [1.0] * 2)
+    gamma = float(np.min(np.linalg.eigvalsh(Q)) / np.max(np.linalg.eigvalsh(P)))
+    return I_eps @ P @ I_eps, gamma
+
+
+class IDCLFQPPolicy:
+    """Stateful policy (force-estimator history, warm start): :meth:`reset` every episode."""
+
+    def __init__(self, env: gym.Env, config: IDCLFQPConfig | None = None) -> None:
+        self.config = c = config or IDCLFQPConfig()
+        u = env.unwrapped
+        self.model = prosthesis_model(u.body_model)
+        self.data = self.model.createData()
+        self.foot = self.model.getFrameId("p_foot")
+        self.reference = GaitReference(u.body_model)  # the device's own copy of the reference
+        self.dt = float(u.dt)
+        mode = getattr(u, "obs_mode", "prosthesis")
+        names = ("knee_angle", "ankle_angle", "knee_velocity", "ankle_velocity", "imu_pitch", "imu_pitch_rate",
+                 "imu_acc_x", "imu_acc_z", "socket_fx", "socket_fz", "socket_my", "insole_fz", "insole_my",
+                 "phase", "domain", "knee_desired_velocity", "ankle_desired_velocity")
+        self._i = {n: index(n, mode) for n in names}
+        self.bw = float(u.subject.mass) * GRAVITY
+        self.u_max = np.asarray(env.action_space.high, dtype=float)
+        self.P_eps, gamma = res_clf(c.eps, c.q_weights)
+        self.clf_rate = gamma / c.eps
+        self.kp = c.kp if c.kp is not None else 1.0 / c.eps**2
+        self.kd = c.kd if c.kd is not None else 2.0 / c.eps
+        self.F = np.block([[np.zeros((2, 2)), np.eye(2)], [np.zeros((2, 2)), np.zeros((2, 2))]])
+        self.B = np.zeros((NQ, NU))
+        self.B[3, 0] = self.B[4, 1] = 1.0
+        # Constraint rows: 5 dynamics, 1 CLF, NY bounds.
+        self._m = NQ + 1 + NY
+        A0 = np.ones((self._m, NY))
+        self._l, self._u = np.zeros(self._m), np.zeros(self._m)
+        P0 = np.eye(NY)
+        self._qp_args = (P0, A0)
+        self.reset()
+
+    # -- episode state -------------------------------------------------------------------------
+    def reset(self) -> None:
+        self.qp = DenseQP(*self._qp_args, self._l, self._u)
+        self._prev: dict[str, np.ndarray] | None = None
+        self._f_hist: deque[np.ndarray] = deque(maxlen=self.config.window)
+        self.last_zeta = 0.0
+        self.last_V = 0.0
+        self._s_prev: float | None = None
+        self._s_dot = 1.0 / self.reference.stride_time
+        self.qp_failures = 0
+
+    # -- helpers -------------------------------------------------------------------------------
+    def _state(self, o: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        i = self._i
+        q = np.array([0.0, 0.0, o[i["imu_pitch"]], o[i["knee_angle"]], o[i["ankle_angle"]]])
+        v = np.array([0.0, 0.0, o[i["imu_pitch_rate"]], o[i["knee_velocity"]], o[i["ankle_velocity"]]])
+        return q, v
+
+    @staticmethod
+    def _rot(theta: float, x: float, z: float) -> tuple[float, float]:
+        """Socket frame (x, z) → world, rotation by pitch θ about +y."""
+        c, s = np.cos(theta), np.sin(theta)
+        return c * x + s * z, -s * x + c * z
+
+    def _socket_force(self, o: np.ndarray, theta: float) -> np.ndarray:
+        """Generalised force of the load-cell wrench on the subsystem base (x, z, pitch)."""
+        i = self._i
+        fx, fz = self._rot(theta, o[i["socket_fx"]], o[i["socket_fz"]])
+        f = np.zeros(NQ)
+        f[:3] = (fx, fz, o[i["socket_my"]])
+        return f
+
+    def _foot_jacobian(self) -> tuple[np.ndarray, np.ndarray]:
+        """(3×5 Jacobian of the foot frame at the ankle: x, z, pitch; its drift J̇q̇)."""
+        m, d = self.model, self.data
+        J = pin.getFrameJacobian(m, d, self.foot, pin.LOCAL_WORLD_ALIGNED)[[0, 2, 4]]
+        a = pin.getFrameClassicalAcceleration(m, d, self.foot, pin.LOCAL_WORLD_ALIGNED)
+        return J, np.array([a.linear[0], a.linear[2], a.angular[1]])
+
+    # -- policy protocol -----------------------------------------------------------------------
+    def predict(self, observation: np.ndarray, state: Any = None, episode_start: Any = None,
+                deterministic: bool = True) -> tuple[np.ndarray, Any]:
+        c, i, m, d = self.config, self._i, self.model, self.data
+        o = np.asarray(observation, dtype=np.float64)
+        q, v = self._state(o)
+        pin.forwardKinematics(m, d, q, v, np.zeros(NQ))
+        pin.computeJointJacobians(m, d, q)
+        pin.updateFramePlacements(m, d)
+        D = pin.crba(m, d, q)
+        D = np.triu(D) + np.triu(D, 1).T
+        H = pin.nonLinearEffects(m, d, q, v)
+        stance = o[i["domain"]] > 0.5 and o[i["insole_fz"]] > c.stance_load * self.bw
+
+        # Known generalised forces, contact Jacobian (rows of J_c used by λ), λ bounds.
+        F_known = np.zeros(NQ)
+        Jc, Jd = np.zeros((NL, NQ)), np.zeros(NL)
+        lam_lo, lam_hi = np.zeros(NL), np.zeros(NL)
+        big = 20.0 * self.bw
+        f_est = self._force_estimate(o, q) if c.variant == "forceest" else None  # history every step
+        if not stance:  # swing, every variant: the socket is held (x, z, pitch), its reaction is λ
+            Jc[:, :3] = np.eye(3)
+            lam_lo[:], lam_hi[:] = -big, big
+        elif c.variant in ("sensor", "ess"):
+            F_known += self._socket_force(o, q[2])
+            Jc, Jd = self._foot_jacobian()
+            # Insole: vertical force and ankle moment (dorsiflexing +) → world M_y = −My.
+            F_known += Jc[1] * o[i["insole_fz"]] - Jc[2] * o[i["insole_my"]]
+            lam_lo[0], lam_hi[0] = -big, big  # only the horizontal ground force is solved for
+        else:
+            Jc, Jd = self._foot_jacobian()
+            lam_lo[:], lam_hi[:] = -big, big
+            if f_est is not None:
+                F_known += f_est
+
+        # Outputs and RES-CLF.
+        s = float(o[i["phase"]])
+        r = self.reference.leg_at(s)
+        # Phase rate from the phase estimate's own increments (low-passed; nominal after a domain
+        # switch), for the feed-forward acceleration; desired velocities as the device computes them.
+        ds = s - self._s_prev if self._s_prev is not None else -1.0
+        rate = ds / self.dt if 0.0 <= ds < 0.05 else 1.0 / self.reference.stride_time
+        self._s_dot += 0.2 * (rate - self._s_dot)
+        self._s_prev = s
+        y = q[3:] - r[1:3]
+        yd = v[3:] - np.array([o[i["knee_desired_velocity"]], o[i["ankle_desired_velocity"]]])
+        ydd_d = r[7:9] * self._s_dot**2
+        eta = np.concatenate([y, yd])
+        Pe = self.P_eps
+        V = float(eta @ Pe @ eta)
+        LfV = float(eta @ (self.F.T @ Pe + Pe @ self.F) @ eta)
+        LgV = 2.0 * (eta @ Pe)[2:]  # ∂V/∂ẏ · (G = [0; I])
+        nu = ydd_d - self.kp * y - self.kd * yd
+
+        # Cost.
+        P = np.zeros((NY, NY))
+        qv = np.zeros(NY)
+        P[3:5, 3:5] += 2.0 * np.eye(2)
+        qv[3:5] += -2.0 * nu
+        if np.any(Jc):
+            P[:NQ, :NQ] += 2.0 * c.w_contact * Jc.T @ Jc
+            qv[:NQ] += 2.0 * c.w_contact * Jc.T @ Jd
+        P[NQ:NQ + NU, NQ:NQ + NU] += 2.0 * c.sigma_u * np.eye(NU)
+        P[NQ + NU:NQ + NU + NL, NQ + NU:NQ + NU + NL] += 2.0 * c.sigma_lambda * np.eye(NL)
+        P[-1, -1] += 2.0 * c.sigma_zeta
+        qv[-1] += c.rho
+        P[:NQ, :NQ] += 1e-8 * np.eye(NQ)
+
+        # Constraints.
+        A = np.zeros((self._m, NY))
+        A[:NQ, :NQ] = D
+        A[:NQ, NQ:NQ + NU] = -self.B
+        A[:NQ, NQ + NU:NQ + NU + NL] = -Jc.T
+        l, u = self._l, self._u
+        l[:NQ] = u[:NQ] = F_known - H
+        A[NQ, 3:5] = LgV
+        A[NQ, -1] = -1.0
+        bound = -LfV + float(LgV @ ydd_d) - self.clf_rate * V
+        if c.variant == "ess":
+            bound -= self._ess_term(LgV, D, Jc if stance else None)
+        l[NQ], u[NQ] = -np.inf, bound
+        A[NQ + 1:, :] = np.eye(NY)
+        lb, ub = l[NQ + 1:], u[NQ + 1:]
+        lb[:NQ], ub[:NQ] = -1e4, 1e4
+        lb[NQ:NQ + NU], ub[NQ:NQ + NU] = -self.u_max, self.u_max
+        lb[NQ + NU:NQ + NU + NL], ub[NQ + NU:NQ + NU + NL] = lam_lo, lam_hi
+        lb[-1], ub[-1] = 0.0, np.inf
+        x, ok = self.qp.solve(P, qv, np.maximum(l, -1e30), np.minimum(u, 1e30), A=A)
+        if not ok or not np.all(np.isfinite(x)):
+            self.qp_failures += 1
+            x = np.zeros(NY) if self._prev is None else self._prev["Y"]
+        tau = np.clip(x[NQ:NQ + NU], -self.u_max, self.u_max)
+        self.last_zeta, self.last_V = float(x[-1]), V
+        J_foot, Jd_foot = self._foot_jacobian() if stance else (None, None)
+        self._prev = {"Y": x.copy(), "v": v, "u": tau, "D": D, "H": H, "J_foot": J_foot, "Jd_foot": Jd_foot}
+        return tau.astype(np.float32), state
+
+    def _force_estimate(self, o: np.ndarray, q: np.ndarray) -> np.ndarray:
+        """Eqs. 7.1–7.3: residual of the previous step's expected acceleration, window-averaged.
+
+        ``q̈_exp = D⁻¹(−H + B u_{k−1} + J_cᵀ λ̄)`` with ``λ̄`` the holonomic-constraint force that keeps the
+        foot still under ``u_{k−1}`` (stance; none in swing), all at the previous step's state; ``q̈_est``
+        from finite differences of the encoder/gyro velocities and, for the socket's linear
+        acceleration, the IMU accelerometer."""
+        p = self._prev
+        if p is not None:
+            i = self._i
+            v_now = np.array([0.0, 0.0, o[i["imu_pitch_rate"]], o[i["knee_velocity"]], o[i["ankle_velocity"]]])
+            qdd_est = (v_now - p["v"]) / self.dt
+            ax, az = self._rot(q[2], o[i["imu_acc_x"]], o[i["imu_acc_z"]])
+            qdd_est[0], qdd_est[1] = ax, az - GRAVITY  # specific force + gravity, world frame
+            D, H, J, Jd = p["D"], p["H"], p["J_foot"], p["Jd_foot"]
+            rhs = -H + self.B @ p["u"]
+            if J is not None:
+                Dinv_JT = np.linalg.solve(D, J.T)
+                lam_bar = np.linalg.solve(J @ Dinv_JT, -Jd - J @ np.linalg.solve(D, rhs))
+                rhs = rhs + J.T @ lam_bar
+            self._f_hist.append(D @ qdd_est - rhs)
+        if not self._f_hist:
+            return np.zeros(NQ)
+        return np.mean(self._f_hist, axis=0)
+
+    def _ess_term(self, LgV: np.ndarray, D: np.ndarray, Jc: np.ndarray | None) -> float:
+        """``(1/ε̄) ‖L_G V J_y κ(q)‖²`` with ``κ = D⁻¹(I − J_cᵀ(J_c D⁻¹ J_cᵀ)⁻¹ J_c D⁻¹)`` (eq. 6.34)."""
+        Dinv = np.linalg.inv(D)
+        kappa = Dinv
+        if Jc is not None and np.any(Jc):
+            S = Jc @ Dinv @ Jc.T
+            kappa = Dinv @ (np.eye(NQ) - Jc.T @ np.linalg.solve(S, Jc @ Dinv))
+        g = LgV @ kappa[3:5]
+        return float(g @ g) / self.config.eps_bar

@@ -1,0 +1,80 @@
+"""ID-CLF-QP family: one configured implementation, consistent sensor conventions, thesis ordering."""
+
+import gymnasium as gym
+import mujoco
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from prosthenv.baselines import IDCLFQPConfig, IDCLFQPPolicy, make_policy
+from prosthenv.baselines.idclfqp import VARIANTS, res_clf
+from prosthenv.evaluate import evaluate
+from prosthenv.model.pinocchio_model import full_model, prosthesis_model, subsystem_state
+
+
+def test_variants_are_one_configured_policy_and_bad_config_is_rejected():
+    env = gym.make("prosthenv/TransfemoralWalk-v0")
+    for v in VARIANTS:
+        pol = make_policy(f"idclfqp-{v}", env)
+        assert isinstance(pol, IDCLFQPPolicy) and pol.config.variant == v
+    with pytest.raises(ValueError, match="variant"):
+        IDCLFQPConfig(variant="magic")
+    with pytest.raises(ValueError, match="eps"):
+        IDCLFQPConfig(eps=2.0)
+
+
+def test_res_clf_is_a_lyapunov_function_of_the_output_dynamics():
+    P_eps, gamma = res_clf(0.05, (1.0, 1.0))
+    assert np.all(np.linalg.eigvalsh(P_eps) > 0) and gamma > 0
+
+
+def test_subsystem_dynamics_close_with_the_observed_load_cell():
+    """D a + H = B τ + J_gᵀ f_ground + F_socket, with F_socket built exactly as the controller builds it
+    from the observation's load-cell wrench (sign and frame conventions of the sensors)."""
+    env = gym.make("prosthenv/TransfemoralWalk-v0")
+    u = env.unwrapped
+    pd = make_policy("pd", env)
+    pol = make_policy("idclfqp-sensor", env)
+    ms, mf = prosthesis_model(u.body_model), full_model(u.body_model)
+    ds, df = ms.createData(), mf.createData()
+    obs, _ = env.reset(seed=0)
+    m, d = u.sim.model, u.sim.data
+    worst = 0.0
+    for k in range(240):
+        obs, *_ = env.step(pd.predict(obs)[0])
+        if k % 20:
+            continue
+        mujoco.mj_forward(m, d)
+        q, v, a = d.qpos.copy(), d.qvel.copy(), d.qacc.copy()
+        qs, vs = subsystem_state(mf, df, q, v)
+        pin.forwardKinematics(mf, df, q, v, a)
+        acc = pin.getFrameClassicalAcceleration(mf, df, mf.getFrameId("socket"), pin.LOCAL_WORLD_ALIGNED)
+        a_s = np.array([acc.linear[0], acc.linear[2], a[2] - a[6], a[7], a[8]])
+        D = pin.crba(ms, ds, qs)
+        D = np.triu(D) + np.triu(D, 1).T
+        H = pin.nonLinearEffects(ms, ds, qs, vs)
+        c = u.sim.contacts()
+        fcon = sum(u.sim.point_jacobian(j)[0].T @ c.force[j] for j in range(4))
+        tau = d.qfrc_actuator[7:9] + d.qfrc_passive[7:9] + d.qfrc_constraint[7:9] - fcon[7:9]
+        pin.computeJointJacobians(ms, ds, qs)
+        pin.updateFramePlacements(ms, ds)
+        fg = sum(pin.getFrameJacobian(ms, ds, ms.getFrameId(n), pin.LOCAL_WORLD_ALIGNED)[[0, 2]].T @ c.force[j]
+                 for j, n in ((2, "p_heel"), (3, "p_toe")))
+        sensed = np.concatenate([u.sim.socket_imu(), u.sim.socket_wrench()])
+        ob = np.zeros(19)
+        ob[4:11] = sensed
+        f_socket = pol._socket_force(ob, qs[2])
+        res = D @ a_s + H - np.r_[0, 0, 0, tau] - fg - f_socket
+        scale = 1.0 + np.abs(f_socket).max() + np.abs(fg).max()
+        # Row 2 (socket pitch) is left out: MuJoCo applies each contact force at the contact point,
+        # fg here at the sphere centre (a radius × friction-force moment, a few N·m).
+        worst = max(worst, float(np.abs(res[[0, 1, 3, 4]]).max() / scale))
+    assert worst < 1e-6
+
+
+def test_force_sensing_tracks_the_stance_knee_better_than_no_sensor():
+    kw = {"subject": "S1"}
+    sensor = evaluate("idclfqp-sensor", "prosthenv/TransfemoralWalk-v0", kw, episodes=1, strides=5, seed=0)
+    nosensor = evaluate("idclfqp-nosensor", "prosthenv/TransfemoralWalk-v0", kw, episodes=1, strides=5, seed=0)
+    assert not sensor["episodes"][0]["fell"] and not nosensor["episodes"][0]["fell"]
+    assert sensor["summary"]["rmse_knee_stance"] < 0.5 * nosensor["summary"]["rmse_knee_stance"]
