@@ -170,12 +170,11 @@ class TransfemoralWalkEnv(gym.Env):
             self._clipped += 1
         sim = self.sim
         sim.begin_step()
-        contacts = sim.contacts(forces=False)
         ev = self.phase.event
         self.human.advance_phase(self.dt, ev == "heel_strike", ev == "toe_off")
         self.human.felt_prosthesis_torque = self._last_action
         if self._step_count % self.human_every == 0:  # the human re-plans at human_hz (zero-order hold)
-            self._tau_h = self.human.torques(contacts)
+            self._tau_h = self.human.torques(sim.contacts(forces=False))
         tau_h = self._tau_h
         self._step_count += 1
         sim.finish_step(np.concatenate([tau_h, clipped]), self.n_substeps)
