@@ -15,6 +15,7 @@ import gymnasium as gym
 from prosthenv.baselines.base import Policy
 from prosthenv.baselines.idclfqp import VARIANTS as IDCLFQP_VARIANTS
 from prosthenv.baselines.idclfqp import IDCLFQPConfig, IDCLFQPPolicy
+from prosthenv.baselines.oracle import OraclePolicy
 from prosthenv.baselines.impedance import OSL_PUBLISHED, TUNED, ImpedanceFSMConfig, ImpedanceFSMPolicy
 from prosthenv.baselines.passive import PassivePolicy
 from prosthenv.baselines.pd import PDConfig, PDPolicy
@@ -27,6 +28,7 @@ _REGISTRY: dict[str, Callable[[gym.Env], Policy]] = {
 }
 for _v in IDCLFQP_VARIANTS:  # one implementation, configured: idclfqp-nosensor, -forceest, -sensor, -ess
     _REGISTRY[f"idclfqp-{_v}"] = (lambda v: lambda env: IDCLFQPPolicy(env, IDCLFQPConfig(variant=v)))(_v)
+_REGISTRY["idclfqp-oracle"] = OraclePolicy  # full-order upper bound; needs obs_mode="full"
 
 
 def register_policy(name: str, factory: Callable[[gym.Env], Policy]) -> None:

@@ -54,7 +54,7 @@ import pinocchio as pin
 from scipy.linalg import solve_continuous_are
 
 from prosthenv.envs.observation import index
-from prosthenv.model.pinocchio_model import prosthesis_model
+from prosthenv.model.pinocchio_model import dynamics_terms, prosthesis_model
 from prosthenv.params import GRAVITY
 from prosthenv.qp import DenseQP
 from prosthenv.reference import GaitReference
@@ -102,6 +102,49 @@ def res_clf(eps: float, q_weights: tuple[float, float]) -> tuple[np.ndarray, flo
     return I_eps @ P @ I_eps, gamma
 
 
+class OutputCLF:
+    """Prosthesis outputs ``y = q_j − q_j^d(s)`` (knee, ankle), their RES-CLF terms and ``ν_pd`` — the
+    part shared by the subsystem ID-CLF-QP and the full-order oracle.
+
+    Desired velocities are the observation's (as the device computes them); the phase rate for the
+    feed-forward acceleration ``ÿ_d = q_d''(s) ṡ²`` comes from the phase estimate's own increments
+    (low-passed; nominal ``1/T`` after a domain switch)."""
+
+    F = np.block([[np.zeros((2, 2)), np.eye(2)], [np.zeros((2, 2)), np.zeros((2, 2))]])
+
+    def __init__(self, reference: GaitReference, dt: float, config: "IDCLFQPConfig", mode: str = "prosthesis") -> None:
+        self.reference, self.dt = reference, dt
+        self.P_eps, gamma = res_clf(config.eps, config.q_weights)
+        self.rate = gamma / config.eps  # λ_min(Q) / (ε λ_max(P))
+        self.kp = config.kp if config.kp is not None else 1.0 / config.eps**2
+        self.kd = config.kd if config.kd is not None else 2.0 / config.eps
+        self._i = [index(n, mode) for n in ("phase", "knee_desired_velocity", "ankle_desired_velocity")]
+        self.reset()
+
+    def reset(self) -> None:
+        self._s_prev: float | None = None
+        self._s_dot = 1.0 / self.reference.stride_time
+
+    def __call__(self, o: np.ndarray, qj: np.ndarray, vj: np.ndarray) -> tuple[float, float, np.ndarray, np.ndarray, np.ndarray]:
+        """``(V, L_F V, L_G V, ν_pd, ÿ_d)`` at the current observation and joint state."""
+        s = float(o[self._i[0]])
+        r = self.reference.leg_at(s)
+        ds = s - self._s_prev if self._s_prev is not None else -1.0
+        rate = ds / self.dt if 0.0 <= ds < 0.05 else 1.0 / self.reference.stride_time
+        self._s_dot += 0.2 * (rate - self._s_dot)
+        self._s_prev = s
+        y = qj - r[1:3]
+        yd = vj - np.array([o[self._i[1]], o[self._i[2]]])
+        ydd_d = r[7:9] * self._s_dot**2
+        eta = np.concatenate([y, yd])
+        Pe = self.P_eps
+        V = float(eta @ Pe @ eta)
+        LfV = float(eta @ (self.F.T @ Pe + Pe @ self.F) @ eta)
+        LgV = 2.0 * (eta @ Pe)[2:]  # ∂V/∂ẏ · (G = [0; I])
+        nu = ydd_d - self.kp * y - self.kd * yd
+        return V, LfV, LgV, nu, ydd_d
+
+
 class IDCLFQPPolicy:
     """Stateful policy (force-estimator history, warm start): :meth:`reset` every episode."""
 
@@ -116,15 +159,11 @@ class IDCLFQPPolicy:
         mode = getattr(u, "obs_mode", "prosthesis")
         names = ("knee_angle", "ankle_angle", "knee_velocity", "ankle_velocity", "imu_pitch", "imu_pitch_rate",
                  "imu_acc_x", "imu_acc_z", "socket_fx", "socket_fz", "socket_my", "insole_fz", "insole_my",
-                 "phase", "domain", "knee_desired_velocity", "ankle_desired_velocity")
+                 "phase", "domain")
         self._i = {n: index(n, mode) for n in names}
         self.bw = float(u.subject.mass) * GRAVITY
         self.u_max = np.asarray(env.action_space.high, dtype=float)
-        self.P_eps, gamma = res_clf(c.eps, c.q_weights)
-        self.clf_rate = gamma / c.eps
-        self.kp = c.kp if c.kp is not None else 1.0 / c.eps**2
-        self.kd = c.kd if c.kd is not None else 2.0 / c.eps
-        self.F = np.block([[np.zeros((2, 2)), np.eye(2)], [np.zeros((2, 2)), np.zeros((2, 2))]])
+        self.outputs = OutputCLF(self.reference, self.dt, c, mode)
         self.B = np.zeros((NQ, NU))
         self.B[3, 0] = self.B[4, 1] = 1.0
         # Constraint rows: 5 dynamics, 1 CLF, NY bounds.
@@ -142,8 +181,7 @@ class IDCLFQPPolicy:
         self._f_hist: deque[np.ndarray] = deque(maxlen=self.config.window)
         self.last_zeta = 0.0
         self.last_V = 0.0
-        self._s_prev: float | None = None
-        self._s_dot = 1.0 / self.reference.stride_time
+        self.outputs.reset()
         self.qp_failures = 0
 
     # -- helpers -------------------------------------------------------------------------------
@@ -180,12 +218,7 @@ class IDCLFQPPolicy:
         c, i, m, d = self.config, self._i, self.model, self.data
         o = np.asarray(observation, dtype=np.float64)
         q, v = self._state(o)
-        pin.forwardKinematics(m, d, q, v, np.zeros(NQ))
-        pin.computeJointJacobians(m, d, q)
-        pin.updateFramePlacements(m, d)
-        D = pin.crba(m, d, q)
-        D = np.triu(D) + np.triu(D, 1).T
-        H = pin.nonLinearEffects(m, d, q, v)
+        D, H = dynamics_terms(m, d, q, v)
         stance = o[i["domain"]] > 0.5 and o[i["insole_fz"]] > c.stance_load * self.bw
 
         # Known generalised forces, contact Jacobian (rows of J_c used by λ), λ bounds.
@@ -210,23 +243,7 @@ class IDCLFQPPolicy:
                 F_known += f_est
 
         # Outputs and RES-CLF.
-        s = float(o[i["phase"]])
-        r = self.reference.leg_at(s)
-        # Phase rate from the phase estimate's own increments (low-passed; nominal after a domain
-        # switch), for the feed-forward acceleration; desired velocities as the device computes them.
-        ds = s - self._s_prev if self._s_prev is not None else -1.0
-        rate = ds / self.dt if 0.0 <= ds < 0.05 else 1.0 / self.reference.stride_time
-        self._s_dot += 0.2 * (rate - self._s_dot)
-        self._s_prev = s
-        y = q[3:] - r[1:3]
-        yd = v[3:] - np.array([o[i["knee_desired_velocity"]], o[i["ankle_desired_velocity"]]])
-        ydd_d = r[7:9] * self._s_dot**2
-        eta = np.concatenate([y, yd])
-        Pe = self.P_eps
-        V = float(eta @ Pe @ eta)
-        LfV = float(eta @ (self.F.T @ Pe + Pe @ self.F) @ eta)
-        LgV = 2.0 * (eta @ Pe)[2:]  # ∂V/∂ẏ · (G = [0; I])
-        nu = ydd_d - self.kp * y - self.kd * yd
+        V, LfV, LgV, nu, ydd_d = self.outputs(o, q[3:], v[3:])
 
         # Cost.
         P = np.zeros((NY, NY))
@@ -251,7 +268,7 @@ class IDCLFQPPolicy:
         l[:NQ] = u[:NQ] = F_known - H
         A[NQ, 3:5] = LgV
         A[NQ, -1] = -1.0
-        bound = -LfV + float(LgV @ ydd_d) - self.clf_rate * V
+        bound = -LfV + float(LgV @ ydd_d) - self.outputs.rate * V
         if c.variant == "ess":
             bound -= self._ess_term(LgV, D, Jc if stance else None)
         l[NQ], u[NQ] = -np.inf, bound

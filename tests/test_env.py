@@ -30,7 +30,7 @@ def test_observation_and_action_spaces(make_env):
     for key in ("phase", "domain", "desired", "actual", "fall", "strides"):
         assert key in info
     full = make_env(obs_mode="full")
-    assert full.reset(seed=0)[0].shape == (41,)
+    assert full.reset(seed=0)[0].shape == (45,)
 
 
 def _rollout(env, seed, steps=300):

@@ -78,3 +78,11 @@ def test_force_sensing_tracks_the_stance_knee_better_than_no_sensor():
     nosensor = evaluate("idclfqp-nosensor", "prosthenv/TransfemoralWalk-v0", kw, episodes=1, strides=5, seed=0)
     assert not sensor["episodes"][0]["fell"] and not nosensor["episodes"][0]["fell"]
     assert sensor["summary"]["rmse_knee_stance"] < 0.5 * nosensor["summary"]["rmse_knee_stance"]
+
+
+def test_oracle_requires_the_privileged_observation_and_walks():
+    with pytest.raises(ValueError, match="obs_mode"):
+        make_policy("idclfqp-oracle", gym.make("prosthenv/TransfemoralWalk-v0"))
+    doc = evaluate("idclfqp-oracle", "prosthenv/TransfemoralWalk-v0", {"obs_mode": "full"}, episodes=1,
+                   strides=3, seed=0)
+    assert not doc["episodes"][0]["fell"] and doc["episodes"][0]["strides"] == 3

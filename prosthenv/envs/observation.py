@@ -25,8 +25,10 @@ FULL_EXTRA_FIELDS = (
     "hip_vx", "hip_vz", "torso_pitch_rate", "l_hip_v", "l_knee_v", "l_ankle_v", "r_hip_v",
     "p_knee_v", "p_ankle_v",
     "contact_l_heel", "contact_l_toe", "contact_p_heel", "contact_p_toe", "human_phase",
+    "human_tau_l_hip", "human_tau_l_knee", "human_tau_l_ankle", "human_tau_r_hip",
 )
-"""Appended in ``obs_mode="full"``: the privileged full state (no global x)."""
+"""Appended in ``obs_mode="full"``: the privileged full state (no global x), the contact flags, the
+human's phase and its most recent joint torques (held until it re-plans at ``human_hz``; for oracles)."""
 
 OBS_MODES = {"prosthesis": PROSTHESIS_FIELDS, "full": PROSTHESIS_FIELDS + FULL_EXTRA_FIELDS}
 

@@ -27,7 +27,7 @@ torque limits (≈ 120 / 175 N·m: motor 1 N·m × 120:1 / 175:1). Out-of-range 
 | 13–14 | phase estimate s ∈ [0, 1], domain (1 stance / 0 swing) | – |
 | 15–18 | desired knee, ankle angle and velocity at s | rad, rad/s |
 
-``obs_mode="full"`` appends the privileged state (22 entries,
+``obs_mode="full"`` appends the privileged state (26 entries,
 :data:`~prosthenv.envs.observation.FULL_EXTRA_FIELDS`).
 
 ## Rewards (every term also in ``info["reward_terms"]``)
@@ -217,7 +217,7 @@ class TransfemoralWalkEnv(gym.Env):
         obs = [q[7], q[8], v[7], v[8], *sim.socket_imu(), *sim.socket_wrench(), fz, my, s,
                float(ph.domain == STANCE), r[1], r[2], r[4] * s_dot, r[5] * s_dot]
         if self.obs_mode == "full":
-            obs += [*q[1:], *v, *self._contacts.active.astype(float), self.human.phase % 1.0]
+            obs += [*q[1:], *v, *self._contacts.active.astype(float), self.human.phase % 1.0, *self._tau_h]
         return np.asarray(obs, dtype=np.float32)
 
     def _info(self, fall: bool, terms: dict[str, float]) -> dict[str, Any]:

@@ -107,3 +107,14 @@ def subsystem_state(model_full: pin.Model, data_full: pin.Data, q: np.ndarray, v
     qs = np.array([p[0], p[2], pitch, q[7], q[8]])
     vs = np.array([vel.linear[0], vel.linear[2], v[2] - v[6], v[7], v[8]])
     return qs, vs
+
+
+def dynamics_terms(model: pin.Model, data: pin.Data, q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Mass matrix (symmetric) and bias forces ``h = C q̇ + g`` at (q, v); also leaves the joint
+    Jacobians, frame placements and the zero-acceleration kinematics (for ``J̇q̇``) in ``data``."""
+    pin.forwardKinematics(model, data, q, v, np.zeros(model.nv))
+    pin.computeJointJacobians(model, data, q)
+    pin.updateFramePlacements(model, data)
+    M = pin.crba(model, data, q)
+    M = np.triu(M) + np.triu(M, 1).T
+    return M, pin.nonLinearEffects(model, data, q, v)
