@@ -1,4 +1,4 @@
-"""``prosthenv`` command line: ``prosthenv evaluate ...``, ``prosthenv list``."""
+"""``prosthenv`` command line: ``prosthenv evaluate ...``, ``prosthenv leaderboard ...``, ``prosthenv list``."""
 
 from __future__ import annotations
 
@@ -15,7 +15,17 @@ def _cmd_list(args: argparse.Namespace) -> int:
 
     print("environments:", ", ".join(prosthenv.ENV_IDS))
     print("policies:    ", ", ".join(list_policies()))
+    from prosthenv.leaderboard import SUITES
+
+    print("suites:      ", ", ".join(f"{k} (v{v['version']}: {v['description']})" for k, v in SUITES.items()))
     return 0
+
+
+def _cmd_leaderboard(args: argparse.Namespace) -> int:
+    from prosthenv.leaderboard import main_cli
+
+    policies = [p for p in args.policies.split(",") if p] or None
+    return main_cli(args.suite, policies, args.out, args.workers)
 
 
 def _cmd_evaluate(args: argparse.Namespace) -> int:
@@ -67,7 +77,14 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--seed", type=int, default=0, help="episode i is seeded seed + i")
     p.add_argument("--out", default="", help="output JSON file")
     p.set_defaults(func=_cmd_evaluate)
-    p = sub.add_parser("list", help="list environments and policies")
+    p = sub.add_parser("leaderboard", help="run a benchmark suite over policies (parallel, resumable) and "
+                                           "write OUT/leaderboard.md/.json and one JSON per run")
+    p.add_argument("--suite", default="quick", help="suite name (see `prosthenv list`)")
+    p.add_argument("--policies", default="", help="comma-separated policy names (default: all registered)")
+    p.add_argument("--out", default="results", help="output folder")
+    p.add_argument("--workers", type=int, default=2, help="parallel processes")
+    p.set_defaults(func=_cmd_leaderboard)
+    p = sub.add_parser("list", help="list environments, policies and suites")
     p.set_defaults(func=_cmd_list)
     args = parser.parse_args(argv)
     return args.func(args)

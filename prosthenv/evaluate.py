@@ -62,6 +62,8 @@ def summarize(episodes: list[dict]) -> dict:
         "stride_length_m": _mean([e["stride_length_m"] for e in episodes]),
         "peak_grf_bw": _mean([e["peak_grf_bw"] for e in episodes]),
         "peak_grf_raw_bw": _mean([e["peak_grf_raw_bw"] for e in episodes]),
+        "torque_rms_knee": _mean([e["torque_rms"][0] for e in episodes]),
+        "torque_rms_ankle": _mean([e["torque_rms"][1] for e in episodes]),
     }
 
 

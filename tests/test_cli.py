@@ -32,3 +32,13 @@ def test_evaluate_errors(tmp_path):
         r = _run("evaluate", *args, "--episodes", "1", "--strides", "1", "--out", str(out))
         assert r.returncode != 0 and "error" in r.stderr.lower(), args
         assert not out.exists()
+
+
+def test_leaderboard_and_list_errors(tmp_path):
+    r = _run("leaderboard", "--suite", "nope", "--out", str(tmp_path))
+    assert r.returncode == 2 and "unknown suite" in r.stderr
+    r = _run("leaderboard", "--suite", "quick", "--policies", "pd,nope", "--out", str(tmp_path))
+    assert r.returncode == 2 and "unknown policy" in r.stderr
+    assert not (tmp_path / "leaderboard.md").exists()
+    r = _run("list")
+    assert r.returncode == 0 and "quick" in r.stdout and "idclfqp-sensor" in r.stdout

@@ -1,0 +1,187 @@
+"""Benchmark suites (data, versioned) and the resumable leaderboard runner.
+
+A *suite* lists conditions (env id + kwargs), episodes, the first seed and the stride limit. A
+*run* is one (policy, condition) pair; it is written as one JSON document (the
+:func:`prosthenv.evaluate.evaluate` document plus provenance: suite name/version, git commit) to
+``OUT/runs/<suite>/<policy>__<condition>.json`` — atomically (temp file + rename), so an
+interrupted leaderboard loses only the runs in flight, and a rerun skips every run whose file
+exists with the same suite version. ``OUT/leaderboard.json`` and ``OUT/leaderboard.md`` (ranked
+tables per condition: fall rate ↑, then knee + ankle RMSE ↑) are rebuilt from the run files.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+import time
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from typing import Any
+
+SUITES: dict[str, dict[str, Any]] = {
+    "quick": {
+        "version": 1,
+        "description": "flat ground, S1 and S2, 3 episodes of at most 20 strides (a few minutes on 2 cores)",
+        "episodes": 3, "seed": 0, "strides": 20,
+        "conditions": {
+            "flat-S1": {"env_id": "prosthenv/TransfemoralWalk-v0", "env_kwargs": {"subject": "S1"}},
+            "flat-S2": {"env_id": "prosthenv/TransfemoralWalk-v0", "env_kwargs": {"subject": "S2"}},
+        },
+    },
+    "full": {
+        "version": 1,
+        "description": "flat ground, S1 and S2, 5 episodes of at most 100 strides (the reference leaderboard)",
+        "episodes": 5, "seed": 0, "strides": 100,
+        "conditions": {
+            "flat-S1": {"env_id": "prosthenv/TransfemoralWalk-v0", "env_kwargs": {"subject": "S1"}},
+            "flat-S2": {"env_id": "prosthenv/TransfemoralWalk-v0", "env_kwargs": {"subject": "S2"}},
+        },
+    },
+}
+"""Suites as data. Bump ``version`` whenever a suite's content changes (old runs are then redone)."""
+
+#: Policies that need the privileged observation get it added to the condition's kwargs.
+PRIVILEGED = {"idclfqp-oracle": {"obs_mode": "full"}}
+
+
+def git_commit() -> str | None:
+    """The checkout's commit, if this is a git checkout (provenance only)."""
+    try:
+        here = os.path.dirname(os.path.abspath(__file__))
+        out = subprocess.run(["git", "rev-parse", "HEAD"], cwd=here, capture_output=True, text=True, timeout=10)
+        return out.stdout.strip() or None if out.returncode == 0 else None
+    except (OSError, subprocess.SubprocessError):
+        return None
+
+
+def run_path(out: str, suite: str, policy: str, condition: str) -> str:
+    return os.path.join(out, "runs", suite, f"{policy.replace(':', '_').replace('/', '_')}__{condition}.json")
+
+
+def _done(path: str, version: int) -> bool:
+    try:
+        with open(path) as f:
+            return json.load(f).get("suite", {}).get("version") == version
+    except (OSError, json.JSONDecodeError):
+        return False
+
+
+def _run_one(job: tuple[str, str, str, dict, str, str | None]) -> tuple[str, str, float]:
+    suite_name, policy, condition, spec, path, commit = job
+    from prosthenv.evaluate import evaluate
+
+    suite = SUITES[suite_name]
+    kwargs = {**spec["env_kwargs"], **PRIVILEGED.get(policy, {})}
+    t0 = time.perf_counter()
+    doc = evaluate(policy, spec["env_id"], kwargs, suite["episodes"], suite["strides"], suite["seed"])
+    doc["suite"] = {"name": suite_name, "version": suite["version"], "condition": condition}
+    doc["git_commit"] = commit
+    doc["wall_time_s"] = time.perf_counter() - t0
+    os.makedirs(os.path.dirname(path), exist_ok=True)
+    tmp = f"{path}.tmp{os.getpid()}"
+    with open(tmp, "w") as f:
+        json.dump(doc, f, indent=2)
+    os.replace(tmp, path)  # atomic: a run file is either complete or absent
+    return policy, condition, doc["wall_time_s"]
+
+
+def run_suite(suite_name: str, policies: list[str], out: str = "results", workers: int = 2,
+              log=print) -> dict:
+    """Run every missing (policy, condition) run of ``suite_name`` in parallel, then rebuild the tables."""
+    if suite_name not in SUITES:
+        raise ValueError(f"unknown suite {suite_name!r}; allowed: {sorted(SUITES)}")
+    suite = SUITES[suite_name]
+    commit = git_commit()
+    jobs, skipped = [], 0
+    for policy in policies:
+        for condition, spec in suite["conditions"].items():
+            path = run_path(out, suite_name, policy, condition)
+            if _done(path, suite["version"]):
+                skipped += 1
+            else:
+                jobs.append((suite_name, policy, condition, spec, path, commit))
+    total = len(jobs) + skipped
+    log(f"suite {suite_name} v{suite['version']}: {total} runs, {skipped} already done, {len(jobs)} to run "
+        f"on {workers} worker(s)")
+    if not jobs:
+        log("nothing to recompute")
+    done = 0
+    if jobs:
+        with ProcessPoolExecutor(max_workers=max(workers, 1)) as pool:
+            futures = [pool.submit(_run_one, j) for j in jobs]
+            for fut in as_completed(futures):
+                policy, condition, wall = fut.result()
+                done += 1
+                log(f"[{done + skipped}/{total}] {policy} on {condition} ({wall:.0f} s)")
+    return write_tables(suite_name, policies, out)
+
+
+def _score(s: dict) -> tuple[float, float]:
+    rk, ra = s.get("rmse_knee"), s.get("rmse_ankle")
+    return s["fall_rate"], (rk if rk is not None else 9.0) + (ra if ra is not None else 9.0)
+
+
+def write_tables(suite_name: str, policies: list[str], out: str) -> dict:
+    """Rebuild ``leaderboard.json`` / ``leaderboard.md`` from the run files of ``suite_name``."""
+    suite = SUITES[suite_name]
+    board: dict[str, Any] = {"suite": suite_name, "version": suite["version"], "description": suite["description"],
+                             "conditions": {}}
+    for condition in suite["conditions"]:
+        rows = []
+        for policy in policies:
+            path = run_path(out, suite_name, policy, condition)
+            if not _done(path, suite["version"]):
+                continue
+            with open(path) as f:
+                doc = json.load(f)
+            rows.append({"policy": policy, **doc["summary"], "target_speed_mps": doc["target_speed_mps"],
+                         "run": os.path.relpath(path, out)})
+        rows.sort(key=lambda r: _score(r))
+        board["conditions"][condition] = rows
+    with open(os.path.join(out, "leaderboard.json"), "w") as f:
+        json.dump(board, f, indent=2)
+    with open(os.path.join(out, "leaderboard.md"), "w") as f:
+        f.write(markdown(board))
+    return board
+
+
+def markdown(board: dict) -> str:
+    fmt = lambda v, n=3: "–" if v is None else f"{v:.{n}f}"  # noqa: E731
+    lines = [f"# Leaderboard — suite `{board['suite']}` v{board['version']}", "", board["description"], "",
+             "Ranked by fall rate, then knee + ankle RMSE (all phases). RMSE in rad; definitions in "
+             "`prosthenv/metrics.py`. Regenerate: `prosthenv leaderboard --suite " + board["suite"] + "`.", ""]
+    for condition, rows in board["conditions"].items():
+        lines += [f"## {condition}", "",
+                  "| # | policy | fall rate | strides | RMSE knee | RMSE ankle | knee stance / swing | "
+                  "ankle stance / swing | speed (target) m/s | torque RMS knee / ankle N·m |",
+                  "|---|---|---|---|---|---|---|---|---|---|"]
+        for k, r in enumerate(rows, 1):
+            lines.append(
+                f"| {k} | `{r['policy']}` | {r['fall_rate']:.2f} | {r['strides_mean']:.1f} | {fmt(r['rmse_knee'])} | "
+                f"{fmt(r['rmse_ankle'])} | {fmt(r['rmse_knee_stance'])} / {fmt(r['rmse_knee_swing'])} | "
+                f"{fmt(r['rmse_ankle_stance'])} / {fmt(r['rmse_ankle_swing'])} | {fmt(r['speed_mps'], 2)} "
+                f"({r['target_speed_mps']:.2f}) | {fmt(r.get('torque_rms_knee'), 1)} / {fmt(r.get('torque_rms_ankle'), 1)} |")
+        lines.append("")
+    return "\n".join(lines)
+
+
+def main_cli(suite: str, policies: list[str] | None, out: str, workers: int) -> int:
+    from prosthenv.baselines import list_policies
+
+    known = list_policies()
+    policies = policies or known
+    bad = [p for p in policies if p not in known]
+    if bad:
+        print(f"error: unknown policy {bad[0]!r}; allowed: {', '.join(known)}", file=sys.stderr)
+        return 2
+    if suite not in SUITES:
+        print(f"error: unknown suite {suite!r}; allowed: {', '.join(sorted(SUITES))}", file=sys.stderr)
+        return 2
+    try:
+        run_suite(suite, policies, out, workers, log=lambda m: print(m, flush=True))
+    except KeyboardInterrupt:
+        print("interrupted: finished runs are kept; rerun the same command to resume", file=sys.stderr)
+        return 130
+    print(f"wrote {os.path.join(out, 'leaderboard.md')} and leaderboard.json")
+    return 0

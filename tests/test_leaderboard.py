@@ -1,0 +1,35 @@
+"""The leaderboard is resumable: a finished run is never recomputed, and the tables are rebuilt."""
+
+import json
+
+import pytest
+
+from prosthenv import leaderboard as lb
+
+
+@pytest.fixture
+def tiny_suite(monkeypatch):
+    suite = {"version": 7, "description": "test", "episodes": 1, "seed": 0, "strides": 2,
+             "conditions": {"flat-S1": {"env_id": "prosthenv/TransfemoralWalk-v0", "env_kwargs": {"subject": "S1"}}}}
+    monkeypatch.setitem(lb.SUITES, "tiny", suite)
+    return "tiny"
+
+
+def test_second_run_recomputes_nothing_and_tables_rank(tiny_suite, tmp_path):
+    logs = []
+    board = lb.run_suite(tiny_suite, ["pd", "passive"], str(tmp_path), workers=1, log=logs.append)
+    rows = board["conditions"]["flat-S1"]
+    assert [r["policy"] for r in rows] == ["pd", "passive"]  # passive falls: ranked last
+    run = json.loads((tmp_path / "runs" / "tiny" / "pd__flat-S1.json").read_text())
+    assert run["suite"] == {"name": "tiny", "version": 7, "condition": "flat-S1"} and "versions" in run
+    assert (tmp_path / "leaderboard.md").read_text().count("`pd`") == 1
+    logs.clear()
+    lb.run_suite(tiny_suite, ["pd", "passive"], str(tmp_path), workers=1, log=logs.append)
+    assert any("nothing to recompute" in m for m in logs)
+    again = json.loads((tmp_path / "runs" / "tiny" / "pd__flat-S1.json").read_text())
+    assert again["summary"] == run["summary"]
+
+
+def test_unknown_suite_is_a_clear_error(tmp_path):
+    with pytest.raises(ValueError, match="unknown suite"):
+        lb.run_suite("nope", ["pd"], str(tmp_path))
