@@ -19,25 +19,15 @@ import time
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from typing import Any
 
+FLAT_CONDITIONS = {
+    "flat-S1": {"env_id": "prosthenv/TransfemoralWalk-v0", "env_kwargs": {"subject": "S1"}},
+    "flat-S2": {"env_id": "prosthenv/TransfemoralWalk-v0", "env_kwargs": {"subject": "S2"}},
+}
 SUITES: dict[str, dict[str, Any]] = {
-    "quick": {
-        "version": 1,
-        "description": "flat ground, S1 and S2, 3 episodes of at most 20 strides (a few minutes on 2 cores)",
-        "episodes": 3, "seed": 0, "strides": 20,
-        "conditions": {
-            "flat-S1": {"env_id": "prosthenv/TransfemoralWalk-v0", "env_kwargs": {"subject": "S1"}},
-            "flat-S2": {"env_id": "prosthenv/TransfemoralWalk-v0", "env_kwargs": {"subject": "S2"}},
-        },
-    },
-    "full": {
-        "version": 1,
-        "description": "flat ground, S1 and S2, 5 episodes of at most 100 strides (the reference leaderboard)",
-        "episodes": 5, "seed": 0, "strides": 100,
-        "conditions": {
-            "flat-S1": {"env_id": "prosthenv/TransfemoralWalk-v0", "env_kwargs": {"subject": "S1"}},
-            "flat-S2": {"env_id": "prosthenv/TransfemoralWalk-v0", "env_kwargs": {"subject": "S2"}},
-        },
-    },
+    "quick": {"version": 1, "episodes": 3, "seed": 0, "strides": 20, "conditions": FLAT_CONDITIONS,
+              "description": "flat ground, S1 and S2, 3 episodes of at most 20 strides (about a minute on 2 cores)"},
+    "full": {"version": 1, "episodes": 5, "seed": 0, "strides": 100, "conditions": FLAT_CONDITIONS,
+             "description": "flat ground, S1 and S2, 5 episodes of at most 100 strides (the reference leaderboard)"},
 }
 """Suites as data. Bump ``version`` whenever a suite's content changes (old runs are then redone)."""
 
