@@ -43,7 +43,11 @@ def list_policies() -> list[str]:
 
 
 def make_policy(name: str, env: gym.Env) -> Policy:
-    """Build the registered policy ``name`` for ``env``."""
+    """Build the registered policy ``name`` for ``env``; ``sb3:DIR/model.zip`` loads a trained agent."""
+    if name.startswith("sb3:"):
+        from prosthenv.agents import SB3Policy
+
+        return SB3Policy(env, name[4:])
     if name not in _REGISTRY:
         raise ValueError(f"unknown policy {name!r}; registered: {list_policies()}")
     return _REGISTRY[name](env)

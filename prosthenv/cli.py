@@ -28,12 +28,45 @@ def _cmd_leaderboard(args: argparse.Namespace) -> int:
     return main_cli(args.suite, policies, args.out, args.workers)
 
 
+def _cmd_train(args: argparse.Namespace) -> int:
+    import os
+    import time
+
+    from prosthenv.agents import ALGOS, train
+    from prosthenv.evaluate import evaluate, write_json
+
+    if args.algo not in ALGOS:
+        print(f"error: unknown algorithm {args.algo!r}; allowed: {', '.join(ALGOS)}", file=sys.stderr)
+        return 2
+    try:
+        kwargs = json.loads(args.env_kwargs) if args.env_kwargs else {}
+        if not isinstance(kwargs, dict):
+            raise ValueError("must be a JSON object")
+    except (json.JSONDecodeError, ValueError) as exc:
+        print(f"error: --env-kwargs must be a JSON object ({exc})", file=sys.stderr)
+        return 2
+    t0 = time.perf_counter()
+    try:
+        path = train(args.algo, args.env, kwargs, args.timesteps, args.seed, args.out, args.residual or None,
+                     args.residual_scale, args.n_envs, args.vec, progress=sys.stderr.isatty())
+    except ValueError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    print(f"trained in {time.perf_counter() - t0:.0f} s, saved {path}")
+    doc = evaluate(f"sb3:{path}", args.env, kwargs, args.eval_episodes, args.eval_strides, seed=1000)
+    write_json(doc, os.path.join(args.out, "evaluation.json"))
+    s = doc["summary"]
+    print(f"evaluation (seeds 1000+): fall_rate={s['fall_rate']:.2f} strides_mean={s['strides_mean']:.1f} "
+          f"rmse_knee={s['rmse_knee']} rmse_ankle={s['rmse_ankle']}")
+    return 0
+
+
 def _cmd_evaluate(args: argparse.Namespace) -> int:
     import prosthenv
     from prosthenv.baselines import list_policies
     from prosthenv.evaluate import evaluate, write_json
 
-    if args.policy not in list_policies():
+    if args.policy not in list_policies() and not args.policy.startswith("sb3:"):
         print(f"error: unknown policy {args.policy!r}; allowed: {', '.join(list_policies())}", file=sys.stderr)
         return 2
     if args.env not in gym.registry or not args.env.startswith("prosthenv/"):
@@ -84,6 +117,21 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--out", default="results", help="output folder")
     p.add_argument("--workers", type=int, default=2, help="parallel processes")
     p.set_defaults(func=_cmd_leaderboard)
+    p = sub.add_parser("train", help="train an SB3 agent (hyper-parameters: agents/hyperparams/<algo>.yml), "
+                                     "save DIR/model.zip and evaluate it")
+    p.add_argument("--algo", required=True, help="ppo, sac or td3")
+    p.add_argument("--env", default="prosthenv/TransfemoralWalk-v0")
+    p.add_argument("--env-kwargs", default="", help="JSON object of gymnasium.make kwargs")
+    p.add_argument("--timesteps", type=int, default=None, help="override the YAML n_timesteps")
+    p.add_argument("--n-envs", type=int, default=None, help="override the YAML n_envs")
+    p.add_argument("--vec", default="dummy", choices=("dummy", "subproc"), help="vectorised env class")
+    p.add_argument("--residual", default="", help="train a residual on top of this baseline (e.g. pd)")
+    p.add_argument("--residual-scale", type=float, default=0.3, help="residual torque range, fraction of τ_max")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--out", required=True, help="output folder")
+    p.add_argument("--eval-episodes", type=int, default=5)
+    p.add_argument("--eval-strides", type=int, default=20)
+    p.set_defaults(func=_cmd_train)
     p = sub.add_parser("list", help="list environments, policies and suites")
     p.set_defaults(func=_cmd_list)
     args = parser.parse_args(argv)
