@@ -21,6 +21,18 @@ def _cmd_list(args: argparse.Namespace) -> int:
     return 0
 
 
+def _env_kwargs(text: str) -> dict | None:
+    """Parse ``--env-kwargs``; on error print what was wrong and what is allowed, return None."""
+    try:
+        kwargs = json.loads(text) if text else {}
+        if not isinstance(kwargs, dict):
+            raise ValueError("must be a JSON object")
+    except (json.JSONDecodeError, ValueError) as exc:
+        print(f"error: --env-kwargs must be a JSON object, e.g. '{{\"subject\": \"S2\"}}' ({exc})", file=sys.stderr)
+        return None
+    return kwargs
+
+
 def _cmd_leaderboard(args: argparse.Namespace) -> int:
     from prosthenv.leaderboard import main_cli
 
@@ -38,12 +50,8 @@ def _cmd_train(args: argparse.Namespace) -> int:
     if args.algo not in ALGOS:
         print(f"error: unknown algorithm {args.algo!r}; allowed: {', '.join(ALGOS)}", file=sys.stderr)
         return 2
-    try:
-        kwargs = json.loads(args.env_kwargs) if args.env_kwargs else {}
-        if not isinstance(kwargs, dict):
-            raise ValueError("must be a JSON object")
-    except (json.JSONDecodeError, ValueError) as exc:
-        print(f"error: --env-kwargs must be a JSON object ({exc})", file=sys.stderr)
+    kwargs = _env_kwargs(args.env_kwargs)
+    if kwargs is None:
         return 2
     t0 = time.perf_counter()
     try:
@@ -72,12 +80,8 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
     if args.env not in gym.registry or not args.env.startswith("prosthenv/"):
         print(f"error: unknown env id {args.env!r}; allowed: {', '.join(prosthenv.ENV_IDS)}", file=sys.stderr)
         return 2
-    try:
-        kwargs = json.loads(args.env_kwargs) if args.env_kwargs else {}
-        if not isinstance(kwargs, dict):
-            raise ValueError("must be a JSON object")
-    except (json.JSONDecodeError, ValueError) as exc:
-        print(f"error: --env-kwargs must be a JSON object, e.g. '{{\"subject\": \"S2\"}}' ({exc})", file=sys.stderr)
+    kwargs = _env_kwargs(args.env_kwargs)
+    if kwargs is None:
         return 2
     if args.episodes < 1 or args.strides < 1:
         print("error: --episodes and --strides must be >= 1", file=sys.stderr)
