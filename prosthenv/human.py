@@ -137,7 +137,6 @@ class VirtualHuman:
         self.speed_bias = 0.0  # integral correction of the speed the human commands itself
         self.felt_prosthesis_torque = np.zeros(2)
         self.last_tau = np.zeros(NU)
-        self.fp_shift = 0.0
         self.qp_failures = 0
 
     # -- QP structure ------------------------------------------------------------------------
@@ -205,7 +204,7 @@ class VirtualHuman:
         (plus the foot-placement shift, ramped in over the swing) and relative to the *ground* in z
         (plus a clearance bump), so an early touchdown from a low hip cannot happen."""
         cfg, sim, to = self.cfg, self.sim, self.ref.toe_off
-        u = min(max(((s + 0.5) % 1.0 - to) / (1.0 - to), 0.0), 1.0)
+        u = self._swing_progress(s + 0.5)
         x_rel, h, dx_rel, dh = self.ref.sound_heel(s)
         shift = min(max(cfg.fp_kx * (v_com - self.speed), -0.15), 0.15) * u
         bump = cfg.heel_clearance * math.sin(math.pi * u)
@@ -234,8 +233,13 @@ class VirtualHuman:
         """Is a leg at gait phase ``s_leg`` between its push-off and its expected touchdown window?"""
         return self.ref.toe_off + self.cfg.swing_guard[0] < s_leg < self.cfg.swing_guard[1]
 
+    def _swing_progress(self, s_leg: float) -> float:
+        """Fraction of its swing a leg at gait phase ``s_leg`` has done: 0 until toe-off, 1 at the end."""
+        to = self.ref.toe_off
+        return min(max((s_leg % 1.0 - to) / (1.0 - to), 0.0), 1.0)
+
     def _clearance(self, s_leg: float) -> np.ndarray:
-        u = (s_leg % 1.0 - self.ref.toe_off) / (1.0 - self.ref.toe_off)
+        u = self._swing_progress(s_leg)
         if u <= 0.0:
             return np.zeros(3)
         return np.asarray(self.cfg.clearance) * np.sin(np.pi * u ** 0.6) ** 2
@@ -278,7 +282,6 @@ class VirtualHuman:
 
         # Foot placement: shift of the swing thigh's world angle (SIMBICON / Raibert).
         fp = min(max(cfg.fp_kv * (com_v[0] - self.speed), -cfg.fp_max), cfg.fp_max)
-        self.fp_shift = fp
 
         # Sound leg (dofs 3, 4, 5; reference index dof - 3).
         if left_contact:
@@ -299,8 +302,7 @@ class VirtualHuman:
         else:
             # Prosthetic toe clearance (only the residual hip and the stance leg can serve it) and the
             # swing thigh in the world frame: alpha = hip - pitch, shifted by foot placement.
-            u = min(max((s - ref.toe_off) / (1.0 - ref.toe_off), 0.0), 1.0)
-            self._toe_task(T, jac, pts, 3, s + 0.5, u, s_dot, cfg.w_pros_toe)
+            self._toe_task(T, jac, pts, 3, s + 0.5, self._swing_progress(s), s_dot, cfg.w_pros_toe)
             alpha_ref = q_ref[3] - ref.torso_lean + fp
             b = qdd_ref[3] + cfg.swing_kp * (alpha_ref - (q[6] - q[2])) + cfg.swing_kd * (qd_ref[3] - (v[6] - v[2]))
             T.add_dof(6, b, cfg.w_swing, minus=2)

@@ -170,13 +170,6 @@ class GaitReference:
             return self.leg_at(float(s))[1:3]
         return self.leg(np.asarray(s) % 1.0).q[..., 1:]
 
-    def prosthesis_rate(self, s: float) -> np.ndarray:
-        """d/ds of the desired prosthesis (knee, ankle) angles at phase s."""
-        return self.leg_at(s)[4:6]
-
-    def in_stance(self, s: float) -> bool:
-        return (s % 1.0) < self.toe_off
-
     # -- geometry ----------------------------------------------------------------------------
     def pose(self, s: float) -> np.ndarray:
         """Full qpos of the reference posture at phase s, hip at the kinematic reference position."""

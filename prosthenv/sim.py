@@ -56,11 +56,9 @@ class WalkerSim:
         sid = lambda n: m.sensor_adr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SENSOR, n)]  # noqa: E731
         self.sensor_adr = {n: sid(n) for n in ("socket_force", "socket_torque", "socket_acc", "socket_gyro")}
         self._jac = np.zeros((3, m.nv))
-        self._jacdot = np.zeros((3, m.nv))
         self._jp = np.zeros((4, 3, m.nv))
         self._jpd = np.zeros((4, 3, m.nv))
         self._f6 = np.zeros(6)
-        self.M = np.zeros((m.nv, m.nv))
         assert tuple(mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_ACTUATOR, i) for i in range(m.nu)) == ACTUATED_JOINTS
 
     # -- state ---------------------------------------------------------------------------------
@@ -94,23 +92,13 @@ class WalkerSim:
             mujoco.mj_step(self.model, d)
 
     # -- quantities (valid after begin_step / mj_forward) --------------------------------------
-    def mass_matrix(self) -> np.ndarray:
-        mujoco.mj_fullM(self.model, self.data, self.M)
-        return self.M
-
     def point_jacobian(self, k: int) -> tuple[np.ndarray, np.ndarray]:
         """(2×nv Jacobian, 2-vector J̇q̇) of contact point k in world x–z."""
-        g = self.contact_geoms[k]
-        p = self.data.geom_xpos[g]
-        b = int(self.contact_body[k])
-        mujoco.mj_jac(self.model, self.data, self._jac, None, p, b)
-        mujoco.mj_jacDot(self.model, self.data, self._jacdot, None, p, b)
-        J = self._jac[[0, 2]].copy()
-        return J, self._jacdot[[0, 2]] @ self.data.qvel
+        return self.point_jacobians()[k]
 
     def point_jacobians(self) -> list[tuple[np.ndarray, np.ndarray]]:
-        """(J, J̇q̇) of all four contact points, identical to :meth:`point_jacobian` for k = 0..3
-        (batched: the MuJoCo calls write into one preallocated buffer)."""
+        """(2×nv Jacobian, J̇q̇) of all four contact points in world x–z, CONTACT_NAMES order
+        (the MuJoCo calls write into one preallocated buffer)."""
         m, d = self.model, self.data
         pos = d.geom_xpos[self.contact_geoms]
         for k in range(4):
