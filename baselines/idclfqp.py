@@ -148,6 +148,8 @@ class OutputCLF:
 class IDCLFQPPolicy:
     """Stateful policy (force-estimator history, warm start): :meth:`reset` every episode."""
 
+    _SOCKET_HOLD = np.hstack([np.eye(3), np.zeros((3, 2))])  # swing: rows of J_c on the socket (x, z, pitch)
+
     def __init__(self, env: gym.Env, config: IDCLFQPConfig | None = None) -> None:
         self.config = c = config or IDCLFQPConfig()
         u = env.unwrapped
@@ -166,21 +168,33 @@ class IDCLFQPPolicy:
         self.outputs = OutputCLF(self.reference, self.dt, c, mode)
         self.B = np.zeros((NQ, NU))
         self.B[3, 0] = self.B[4, 1] = 1.0
-        # Constraint rows: 5 dynamics, 1 CLF, NY bounds.
+        # Constraint rows: 5 dynamics, 1 CLF, NY bounds. Constant parts are set once here; predict()
+        # fills D, −J_cᵀ, the CLF row and the state-dependent bounds.
         self._m = NQ + 1 + NY
-        A0 = np.ones((self._m, NY))
+        self._A = np.zeros((self._m, NY))
+        self._A[:NQ, NQ:NQ + NU] = -self.B
+        self._A[NQ, -1] = -1.0
+        self._A[NQ + 1:, :] = np.eye(NY)
         self._l, self._u = np.zeros(self._m), np.zeros(self._m)
-        P0 = np.eye(NY)
-        self._qp_args = (P0, A0)
+        self._l[NQ] = -1e30
+        lb, ub = self._l[NQ + 1:], self._u[NQ + 1:]
+        lb[:NQ], ub[:NQ] = -1e4, 1e4
+        lb[NQ:NQ + NU], ub[NQ:NQ + NU] = -self.u_max, self.u_max
+        lb[-1], ub[-1] = 0.0, 1e30
+        # Constant cost: output tracking, regularisation, relaxation penalty.
+        self._P0 = np.zeros((NY, NY))
+        self._P0[3:5, 3:5] = 2.0 * np.eye(2)
+        self._P0[NQ:NQ + NU, NQ:NQ + NU] = 2.0 * c.sigma_u * np.eye(NU)
+        self._P0[NQ + NU:NQ + NU + NL, NQ + NU:NQ + NU + NL] = 2.0 * c.sigma_lambda * np.eye(NL)
+        self._P0[-1, -1] = 2.0 * c.sigma_zeta
+        self._P0[:NQ, :NQ] += 1e-8 * np.eye(NQ)
         self.reset()
 
     # -- episode state -------------------------------------------------------------------------
     def reset(self) -> None:
-        self.qp = DenseQP(*self._qp_args, self._l, self._u)
+        self.qp = DenseQP(np.eye(NY), np.ones((self._m, NY)), self._l, self._u)
         self._prev: dict[str, np.ndarray] | None = None
         self._f_hist: deque[np.ndarray] = deque(maxlen=self.config.window)
-        self.last_zeta = 0.0
-        self.last_V = 0.0
         self.outputs.reset()
         self.qp_failures = 0
 
@@ -223,21 +237,21 @@ class IDCLFQPPolicy:
 
         # Known generalised forces, contact Jacobian (rows of J_c used by λ), λ bounds.
         F_known = np.zeros(NQ)
-        Jc, Jd = np.zeros((NL, NQ)), np.zeros(NL)
         lam_lo, lam_hi = np.zeros(NL), np.zeros(NL)
         big = 20.0 * self.bw
-        f_est = self._force_estimate(o, q) if c.variant == "forceest" else None  # history every step
+        f_est = self._force_estimate(o, q, v) if c.variant == "forceest" else None  # history every step
+        J_foot, Jd_foot = self._foot_jacobian() if stance else (None, None)
         if not stance:  # swing, every variant: the socket is held (x, z, pitch), its reaction is λ
-            Jc[:, :3] = np.eye(3)
+            Jc, Jd = self._SOCKET_HOLD, np.zeros(NL)
             lam_lo[:], lam_hi[:] = -big, big
         elif c.variant in ("sensor", "ess"):
+            Jc, Jd = J_foot, Jd_foot
             F_known += self._socket_force(o, q[2])
-            Jc, Jd = self._foot_jacobian()
             # Insole: vertical force and ankle moment (dorsiflexing +) → world M_y = −My.
             F_known += Jc[1] * o[i["insole_fz"]] - Jc[2] * o[i["insole_my"]]
             lam_lo[0], lam_hi[0] = -big, big  # only the horizontal ground force is solved for
         else:
-            Jc, Jd = self._foot_jacobian()
+            Jc, Jd = J_foot, Jd_foot
             lam_lo[:], lam_hi[:] = -big, big
             if f_est is not None:
                 F_known += f_est
@@ -245,50 +259,35 @@ class IDCLFQPPolicy:
         # Outputs and RES-CLF.
         V, LfV, LgV, nu, ydd_d = self.outputs(o, q[3:], v[3:])
 
-        # Cost.
-        P = np.zeros((NY, NY))
+        # Cost: the constant part plus output tracking and the soft holonomic constraint.
+        P = self._P0.copy()
         qv = np.zeros(NY)
-        P[3:5, 3:5] += 2.0 * np.eye(2)
-        qv[3:5] += -2.0 * nu
-        if np.any(Jc):
-            P[:NQ, :NQ] += 2.0 * c.w_contact * Jc.T @ Jc
-            qv[:NQ] += 2.0 * c.w_contact * Jc.T @ Jd
-        P[NQ:NQ + NU, NQ:NQ + NU] += 2.0 * c.sigma_u * np.eye(NU)
-        P[NQ + NU:NQ + NU + NL, NQ + NU:NQ + NU + NL] += 2.0 * c.sigma_lambda * np.eye(NL)
-        P[-1, -1] += 2.0 * c.sigma_zeta
-        qv[-1] += c.rho
-        P[:NQ, :NQ] += 1e-8 * np.eye(NQ)
+        qv[3:5] = -2.0 * nu
+        qv[-1] = c.rho
+        P[:NQ, :NQ] += 2.0 * c.w_contact * Jc.T @ Jc
+        qv[:NQ] += 2.0 * c.w_contact * Jc.T @ Jd
 
-        # Constraints.
-        A = np.zeros((self._m, NY))
+        # Constraints: dynamics, CLF, bounds (constant parts set in __init__).
+        A, l, u = self._A, self._l, self._u
         A[:NQ, :NQ] = D
-        A[:NQ, NQ:NQ + NU] = -self.B
         A[:NQ, NQ + NU:NQ + NU + NL] = -Jc.T
-        l, u = self._l, self._u
         l[:NQ] = u[:NQ] = F_known - H
         A[NQ, 3:5] = LgV
-        A[NQ, -1] = -1.0
         bound = -LfV + float(LgV @ ydd_d) - self.outputs.rate * V
         if c.variant == "ess":
-            bound -= self._ess_term(LgV, D, Jc if stance else None)
-        l[NQ], u[NQ] = -np.inf, bound
-        A[NQ + 1:, :] = np.eye(NY)
-        lb, ub = l[NQ + 1:], u[NQ + 1:]
-        lb[:NQ], ub[:NQ] = -1e4, 1e4
-        lb[NQ:NQ + NU], ub[NQ:NQ + NU] = -self.u_max, self.u_max
-        lb[NQ + NU:NQ + NU + NL], ub[NQ + NU:NQ + NU + NL] = lam_lo, lam_hi
-        lb[-1], ub[-1] = 0.0, np.inf
-        x, ok = self.qp.solve(P, qv, np.maximum(l, -1e30), np.minimum(u, 1e30), A=A)
+            bound -= self._ess_term(LgV, D, J_foot)
+        u[NQ] = bound
+        l[NQ + 1 + NQ + NU:NQ + 1 + NQ + NU + NL] = lam_lo
+        u[NQ + 1 + NQ + NU:NQ + 1 + NQ + NU + NL] = lam_hi
+        x, ok = self.qp.solve(P, qv, l, u, A=A)
         if not ok or not np.all(np.isfinite(x)):
             self.qp_failures += 1
             x = np.zeros(NY) if self._prev is None else self._prev["Y"]
         tau = np.clip(x[NQ:NQ + NU], -self.u_max, self.u_max)
-        self.last_zeta, self.last_V = float(x[-1]), V
-        J_foot, Jd_foot = self._foot_jacobian() if stance else (None, None)
         self._prev = {"Y": x.copy(), "v": v, "u": tau, "D": D, "H": H, "J_foot": J_foot, "Jd_foot": Jd_foot}
         return tau.astype(np.float32), state
 
-    def _force_estimate(self, o: np.ndarray, q: np.ndarray) -> np.ndarray:
+    def _force_estimate(self, o: np.ndarray, q: np.ndarray, v_now: np.ndarray) -> np.ndarray:
         """Eqs. 7.1–7.3: residual of the previous step's expected acceleration, window-averaged.
 
         ``q̈_exp = D⁻¹(−H + B u_{k−1} + J_cᵀ λ̄)`` with ``λ̄`` the holonomic-constraint force that keeps the
@@ -298,7 +297,6 @@ class IDCLFQPPolicy:
         p = self._prev
         if p is not None:
             i = self._i
-            v_now = np.array([0.0, 0.0, o[i["imu_pitch_rate"]], o[i["knee_velocity"]], o[i["ankle_velocity"]]])
             qdd_est = (v_now - p["v"]) / self.dt
             ax, az = self._rot(q[2], o[i["imu_acc_x"]], o[i["imu_acc_z"]])
             qdd_est[0], qdd_est[1] = ax, az - GRAVITY  # specific force + gravity, world frame

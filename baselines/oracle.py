@@ -57,8 +57,31 @@ class OraclePolicy:
         self.Sh[[3, 4, 5, 6], [0, 1, 2, 3]] = 1.0
         self.Sp = np.zeros((NQ, NU))
         self.Sp[[7, 8], [0, 1]] = 1.0
+        # Constraint rows: 9 dynamics, 1 CLF, 8 friction cone, NY bounds. Constant parts set once.
         self._m = NQ + 1 + 8 + NY
-        self._l, self._u = np.zeros(self._m), np.zeros(self._m)
+        iu, iF = slice(NQ, NQ + NU), slice(NQ + NU, NQ + NU + NF)
+        A = self._A = np.zeros((self._m, NY))
+        l, u = self._l, self._u = np.zeros(self._m), np.zeros(self._m)
+        A[:NQ, iu] = -self.Sp
+        A[NQ, -1] = -1.0
+        l[NQ] = -1e30
+        for k in range(4):  # friction cone rows: f_x − μ f_z ≤ 0, −f_x − μ f_z ≤ 0
+            j, r = NQ + NU + 2 * k, NQ + 1 + 2 * k
+            A[r, [j, j + 1]] = (1.0, -MU)
+            A[r + 1, [j, j + 1]] = (-1.0, -MU)
+            l[r:r + 2], u[r:r + 2] = -1e30, 0.0
+        self._b = NQ + 9  # first bound row
+        A[self._b:, :] = np.eye(NY)
+        lb, ub = l[self._b:], u[self._b:]
+        lb[:NQ], ub[:NQ] = -1e4, 1e4
+        lb[iu], ub[iu] = -self.u_max, self.u_max
+        lb[-1], ub[-1] = 0.0, 1e30
+        self._P0 = np.zeros((NY, NY))
+        self._P0[7:9, 7:9] = 2.0 * np.eye(2)
+        self._P0[iu, iu] = 2.0 * c.sigma_u * np.eye(NU)
+        self._P0[iF, iF] = 2.0 * c.sigma_lambda * np.eye(NF)
+        self._P0[-1, -1] = 2.0 * c.sigma_zeta
+        self._reg_qdd = 1e-8 * np.eye(NQ)  # added after the contact terms (keeps the summation order)
         self.reset()
 
     def reset(self) -> None:
@@ -78,11 +101,10 @@ class OraclePolicy:
         M, h = dynamics_terms(m, d, q, v)
         V, LfV, LgV, nu, ydd_d = self.outputs(o, q[7:9], v[7:9])
 
-        P = np.zeros((NY, NY))
+        P = self._P0.copy()
         qv = np.zeros(NY)
-        P[7:9, 7:9] += 2.0 * np.eye(2)
-        qv[7:9] += -2.0 * nu
-        A = np.zeros((self._m, NY))
+        qv[7:9] = -2.0 * nu
+        qv[-1] = c.rho
         Jc = np.zeros((NF, NQ))
         for k, fid in enumerate(self.frames):
             J = pin.getFrameJacobian(m, d, fid, pin.LOCAL_WORLD_ALIGNED)[[0, 2]]
@@ -92,42 +114,24 @@ class OraclePolicy:
                 drift = np.array([a.linear[0], a.linear[2]])
                 P[:NQ, :NQ] += 2.0 * c.w_contact * J.T @ J
                 qv[:NQ] += 2.0 * c.w_contact * J.T @ drift
-        iu, iF = slice(NQ, NQ + NU), slice(NQ + NU, NQ + NU + NF)
-        P[iu, iu] += 2.0 * c.sigma_u * np.eye(NU)
-        P[iF, iF] += 2.0 * c.sigma_lambda * np.eye(NF)
-        P[-1, -1] += 2.0 * c.sigma_zeta
-        P[:NQ, :NQ] += 1e-8 * np.eye(NQ)
-        qv[-1] += c.rho
+        P[:NQ, :NQ] += self._reg_qdd
 
-        l, u = self._l, self._u
+        # Constraints (constant parts set in __init__): dynamics, CLF row, contact-force bounds.
+        A, l, u = self._A, self._l, self._u
         A[:NQ, :NQ] = M
-        A[:NQ, iu] = -self.Sp
-        A[:NQ, iF] = -Jc.T
+        A[:NQ, NQ + NU:NQ + NU + NF] = -Jc.T
         l[:NQ] = u[:NQ] = self.Sh @ tau_h - h
-        r = NQ
-        A[r, 7:9] = LgV
-        A[r, -1] = -1.0
-        l[r], u[r] = -1e30, -LfV + float(LgV @ ydd_d) - self.outputs.rate * V
-        for k in range(4):  # friction cone rows: f_x − μ f_z ≤ 0, −f_x − μ f_z ≤ 0
-            j = NQ + NU + 2 * k
-            A[r + 1 + 2 * k, [j, j + 1]] = (1.0, -MU)
-            A[r + 2 + 2 * k, [j, j + 1]] = (-1.0, -MU)
-            l[r + 1 + 2 * k:r + 3 + 2 * k] = -1e30
-            u[r + 1 + 2 * k:r + 3 + 2 * k] = 0.0
-        b = r + 9
-        A[b:, :] = np.eye(NY)
-        lb, ub = l[b:], u[b:]
-        lb[:NQ], ub[:NQ] = -1e4, 1e4
-        lb[iu], ub[iu] = -self.u_max, self.u_max
+        A[NQ, 7:9] = LgV
+        u[NQ] = -LfV + float(LgV @ ydd_d) - self.outputs.rate * V
+        lb, ub = l[self._b:], u[self._b:]
         big = 1e5
         for k in range(4):
             j = NQ + NU + 2 * k
             lb[j:j + 2] = (-big, 0.0) if active[k] else (0.0, 0.0)
             ub[j:j + 2] = (big, big) if active[k] else (0.0, 0.0)
-        lb[-1], ub[-1] = 0.0, 1e30
         x, ok = self.qp.solve(P, qv, l, u, A=A)
         if not ok or not np.all(np.isfinite(x)):
             self.qp_failures += 1
             x = self._last
         self._last = x.copy()
-        return np.clip(x[iu], -self.u_max, self.u_max).astype(np.float32), state
+        return np.clip(x[NQ:NQ + NU], -self.u_max, self.u_max).astype(np.float32), state
