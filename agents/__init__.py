@@ -26,6 +26,13 @@ ALGOS = ("ppo", "sac", "td3")
 HYPERPARAMS_DIR = os.path.join(os.path.dirname(__file__), "hyperparams")
 
 
+def residual_torque(base: np.ndarray, action: np.ndarray, scale: float, tau_max: np.ndarray) -> np.ndarray:
+    """``clip(base + scale · τ_max · clip(a, −1, 1), ±τ_max)``: the residual action map (training and
+    deployment share it)."""
+    a = np.clip(np.asarray(action, dtype=np.float64), -1.0, 1.0)
+    return np.clip(base + scale * tau_max * a, -tau_max, tau_max).astype(np.float32)
+
+
 class ResidualAction(gym.ActionWrapper):
     """Agent action ``a ∈ [-1, 1]²`` → torque ``baseline(obs) + scale · τ_max · a`` (clipped)."""
 
@@ -52,8 +59,7 @@ class ResidualAction(gym.ActionWrapper):
 
     def action(self, action):
         base, _ = self.baseline.predict(self._obs)
-        a = np.clip(np.asarray(action, dtype=np.float64), -1.0, 1.0)
-        return np.clip(base + self.scale * self.tau_max * a, -self.tau_max, self.tau_max).astype(np.float32)
+        return residual_torque(base, action, self.scale, self.tau_max)
 
 
 def wrap_for_agent(env: gym.Env, residual: str | None = None, residual_scale: float = 0.3) -> gym.Env:
@@ -184,10 +190,8 @@ class SB3Policy:
         x = o if self.obs_rms is None else np.clip((o - self.obs_rms.mean) / np.sqrt(self.obs_rms.var + self.eps),
                                                    -self.clip, self.clip)
         a, _ = self.model.predict(x.astype(np.float32), deterministic=deterministic)
-        a = np.clip(np.asarray(a, dtype=np.float64), -1.0, 1.0)
         if self.residual is not None:
             base, _ = self.residual.predict(observation)
-            tau = base + self.cfg["residual_scale"] * self.tau_max * a
-        else:
-            tau = a * self.tau_max  # RescaleAction([-1, 1] → [-τ_max, τ_max]) inverse
-        return np.clip(tau, -self.tau_max, self.tau_max).astype(np.float32), state
+            return residual_torque(base, a, self.cfg["residual_scale"], self.tau_max), state
+        # RescaleAction maps [-1, 1] linearly onto the symmetric [-τ_max, τ_max]: a zero base, scale 1.
+        return residual_torque(np.zeros(2), a, 1.0, self.tau_max), state

@@ -8,6 +8,7 @@ prosthesis measures) plus its own model/configuration — never the simulator's 
 
 from __future__ import annotations
 
+import os
 from typing import Callable
 
 import gymnasium as gym
@@ -42,12 +43,26 @@ def list_policies() -> list[str]:
     return sorted(_REGISTRY)
 
 
+SB3_PREFIX = "sb3:"
+"""``sb3:PATH/model.zip`` names a trained agent written by ``prosthenv train``."""
+
+
+def is_policy(name: str) -> bool:
+    """Is ``name`` a registered policy or an existing ``sb3:`` agent file?"""
+    return name in _REGISTRY or (name.startswith(SB3_PREFIX) and os.path.exists(name[len(SB3_PREFIX):]))
+
+
+def policy_choices() -> str:
+    """What a policy name may be (for error messages)."""
+    return f"{', '.join(list_policies())}, or {SB3_PREFIX}PATH/model.zip of a trained agent"
+
+
 def make_policy(name: str, env: gym.Env) -> Policy:
     """Build the registered policy ``name`` for ``env``; ``sb3:DIR/model.zip`` loads a trained agent."""
-    if name.startswith("sb3:"):
+    if name.startswith(SB3_PREFIX):
         from prosthenv.agents import SB3Policy
 
-        return SB3Policy(env, name[4:])
+        return SB3Policy(env, name[len(SB3_PREFIX):])
     if name not in _REGISTRY:
         raise ValueError(f"unknown policy {name!r}; registered: {list_policies()}")
     return _REGISTRY[name](env)

@@ -71,11 +71,11 @@ def _cmd_train(args: argparse.Namespace) -> int:
 
 def _cmd_evaluate(args: argparse.Namespace) -> int:
     import prosthenv
-    from prosthenv.baselines import list_policies
+    from prosthenv.baselines import is_policy, policy_choices
     from prosthenv.evaluate import evaluate, write_json
 
-    if args.policy not in list_policies() and not args.policy.startswith("sb3:"):
-        print(f"error: unknown policy {args.policy!r}; allowed: {', '.join(list_policies())}", file=sys.stderr)
+    if not is_policy(args.policy):
+        print(f"error: unknown policy {args.policy!r}; allowed: {policy_choices()}", file=sys.stderr)
         return 2
     if args.env not in gym.registry or not args.env.startswith("prosthenv/"):
         print(f"error: unknown env id {args.env!r}; allowed: {', '.join(prosthenv.ENV_IDS)}", file=sys.stderr)

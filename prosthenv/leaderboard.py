@@ -157,14 +157,12 @@ def markdown(board: dict) -> str:
 
 
 def main_cli(suite: str, policies: list[str] | None, out: str, workers: int) -> int:
-    from prosthenv.baselines import list_policies
+    from prosthenv.baselines import is_policy, list_policies, policy_choices
 
-    known = list_policies()
-    policies = policies or known
-    bad = [p for p in policies if p not in known and not (p.startswith("sb3:") and os.path.exists(p[4:]))]
+    policies = policies or list_policies()
+    bad = [p for p in policies if not is_policy(p)]
     if bad:
-        print(f"error: unknown policy {bad[0]!r}; allowed: {', '.join(known)}, or sb3:PATH/model.zip of a "
-              "trained agent", file=sys.stderr)
+        print(f"error: unknown policy {bad[0]!r}; allowed: {policy_choices()}", file=sys.stderr)
         return 2
     if suite not in SUITES:
         print(f"error: unknown suite {suite!r}; allowed: {', '.join(sorted(SUITES))}", file=sys.stderr)
