@@ -144,6 +144,12 @@ class OutputCLF:
         nu = ydd_d - self.kp * y - self.kd * yd
         return V, LfV, LgV, nu, ydd_d
 
+    def diagnostics(self, V: float, zeta: float, qp: DenseQP) -> dict[str, float]:
+        """What a CLF-QP policy reports after each step (``last_diagnostics``, see
+        :mod:`prosthenv.metrics`): CLF value and rate, relaxation ζ, QP solve time."""
+        return {"clf_value": V, "clf_rate": self.rate, "clf_relaxation": float(zeta),
+                "solve_time_us": qp.solve_time_us}
+
 
 class IDCLFQPPolicy:
     """Stateful policy (force-estimator history, warm start): :meth:`reset` every episode."""
@@ -283,6 +289,7 @@ class IDCLFQPPolicy:
         if not ok or not np.all(np.isfinite(x)):
             self.qp_failures += 1
             x = np.zeros(NY) if self._prev is None else self._prev["Y"]
+        self.last_diagnostics = self.outputs.diagnostics(V, x[-1], self.qp)
         tau = np.clip(x[NQ:NQ + NU], -self.u_max, self.u_max)
         self._prev = {"Y": x.copy(), "v": v, "u": tau, "D": D, "H": H, "J_foot": J_foot, "Jd_foot": Jd_foot}
         return tau.astype(np.float32), state

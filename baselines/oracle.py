@@ -134,4 +134,5 @@ class OraclePolicy:
             self.qp_failures += 1
             x = self._last
         self._last = x.copy()
+        self.last_diagnostics = self.outputs.diagnostics(V, x[-1], self.qp)
         return np.clip(x[NQ:NQ + NU], -self.u_max, self.u_max).astype(np.float32), state

@@ -1,4 +1,4 @@
-"""``prosthenv`` command line: ``prosthenv evaluate ...``, ``prosthenv leaderboard ...``, ``prosthenv list``."""
+"""``prosthenv`` command line: ``evaluate``, ``leaderboard``, ``train``, ``render``, ``list`` (``prosthenv --help``)."""
 
 from __future__ import annotations
 
@@ -69,18 +69,43 @@ def _cmd_train(args: argparse.Namespace) -> int:
     return 0
 
 
-def _cmd_evaluate(args: argparse.Namespace) -> int:
+def _policy_env_kwargs(args: argparse.Namespace) -> dict | None:
+    """Check ``--policy``, ``--env``, ``--env-kwargs``; print what was wrong and what is allowed."""
     import prosthenv
     from prosthenv.baselines import is_policy, policy_choices
-    from prosthenv.evaluate import evaluate, write_json
 
     if not is_policy(args.policy):
         print(f"error: unknown policy {args.policy!r}; allowed: {policy_choices()}", file=sys.stderr)
-        return 2
+        return None
     if args.env not in gym.registry or not args.env.startswith("prosthenv/"):
         print(f"error: unknown env id {args.env!r}; allowed: {', '.join(prosthenv.ENV_IDS)}", file=sys.stderr)
+        return None
+    return _env_kwargs(args.env_kwargs)
+
+
+def _cmd_render(args: argparse.Namespace) -> int:
+    from prosthenv.render import record
+
+    kwargs = _policy_env_kwargs(args)
+    if kwargs is None:
         return 2
-    kwargs = _env_kwargs(args.env_kwargs)
+    if not args.out.endswith((".mp4", ".gif")):
+        print(f"error: --out must end in .mp4 or .gif, got {args.out!r}", file=sys.stderr)
+        return 2
+    try:
+        r = record(args.policy, args.out, args.env, kwargs, args.seed, args.strides, args.fps, args.width, args.height)
+    except (TypeError, ValueError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    print(f"wrote {r['out']}: {r['frames']} frames at {r['fps']} fps, {r['strides']} strides"
+          f"{' (fell)' if r['fell'] else ''}, {r['duration_s']:.1f} s simulated")
+    return 0
+
+
+def _cmd_evaluate(args: argparse.Namespace) -> int:
+    from prosthenv.evaluate import evaluate, write_json
+
+    kwargs = _policy_env_kwargs(args)
     if kwargs is None:
         return 2
     if args.episodes < 1 or args.strides < 1:
@@ -136,6 +161,17 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--eval-episodes", type=int, default=5)
     p.add_argument("--eval-strides", type=int, default=20)
     p.set_defaults(func=_cmd_train)
+    p = sub.add_parser("render", help="record an offscreen video of one seeded episode (MP4 or GIF)")
+    p.add_argument("--policy", required=True, help="registered policy name or sb3:PATH/model.zip")
+    p.add_argument("--env", default="prosthenv/TransfemoralWalk-v0", help="environment id")
+    p.add_argument("--env-kwargs", default="", help="JSON object of gymnasium.make kwargs")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--strides", type=int, default=5, help="max strides")
+    p.add_argument("--fps", type=int, default=50)
+    p.add_argument("--width", type=int, default=640)
+    p.add_argument("--height", type=int, default=480)
+    p.add_argument("--out", default="walk.mp4", help="output .mp4 or .gif")
+    p.set_defaults(func=_cmd_render)
     p = sub.add_parser("list", help="list environments, policies and suites")
     p.set_defaults(func=_cmd_list)
     args = parser.parse_args(argv)

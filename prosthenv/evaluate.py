@@ -1,4 +1,11 @@
-"""Evaluation protocol: N seeded episodes of one policy on one env → one JSON document."""
+"""Evaluation protocol: N seeded episodes of one policy on one env → one JSON document.
+
+Aggregates (:func:`summarize`): means over episodes; RMSE pooled as the root of the mean per-episode
+MSE; 95 % confidence intervals over seeds in ``summary["ci95"]`` — Student-t intervals of the
+episode means for continuous metrics (``[mean, mean]`` for a single episode) and the Wilson score
+interval for the fall rate. Gait-cycle curves (``doc["gait_cycle"]``): mean ± sd per phase bin over
+all strides of all episodes. Metric definitions: :mod:`prosthenv.metrics`.
+"""
 
 from __future__ import annotations
 
@@ -11,7 +18,9 @@ import gymnasium as gym
 import numpy as np
 
 import prosthenv
-from prosthenv.metrics import EpisodeMetrics
+from prosthenv.metrics import GAIT_BINS, GAIT_FIELDS, EpisodeMetrics, empty_gait_cycle
+
+CI_METRICS = ("strides", "distance_m", "speed_mps", "cost_of_transport", "knee_all", "ankle_all")
 
 
 def versions() -> dict[str, str]:
@@ -32,7 +41,7 @@ def run_episode(env: gym.Env, policy, seed: int) -> dict:
     while True:
         action, _ = policy.predict(obs, deterministic=True)
         obs, _, terminated, truncated, info = env.step(action)
-        m.add(info)
+        m.add(info, getattr(policy, "last_diagnostics", None))
         if terminated or truncated:
             break
     return {"seed": seed, **m.summary(info, fell=bool(terminated))}
@@ -41,6 +50,55 @@ def run_episode(env: gym.Env, policy, seed: int) -> dict:
 def _mean(values: list[float | None]) -> float | None:
     vals = [v for v in values if v is not None]
     return float(np.mean(vals)) if vals else None
+
+
+def t_interval(values: list[float], level: float = 0.95, lower: float | None = 0.0) -> list[float] | None:
+    """Student-t confidence interval of the mean of ``values`` (``[m, m]`` for one value), its lower end
+    clipped at ``lower`` (every metric in ``CI_METRICS`` but speed is non-negative)."""
+    from scipy import stats
+
+    x = np.asarray([v for v in values if v is not None], dtype=float)
+    if x.size == 0:
+        return None
+    m = float(x.mean())
+    if x.size == 1:
+        return [m, m]
+    h = float(stats.t.ppf(0.5 + level / 2, x.size - 1) * x.std(ddof=1) / np.sqrt(x.size))
+    return [m - h if lower is None else max(m - h, lower), m + h]
+
+
+def wilson_interval(k: int, n: int, z: float = 1.959964) -> list[float]:
+    """Wilson score interval of a proportion ``k / n`` (fall rate)."""
+    if n == 0:
+        return [0.0, 1.0]
+    p = k / n
+    c = (p + z * z / (2 * n)) / (1 + z * z / n)
+    h = z * np.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
+    return [float(max(c - h, 0.0)), float(min(c + h, 1.0))]
+
+
+def _field(e: dict, name: str):
+    if name.endswith("_all"):
+        return e["rmse"][name[:-4]]["all"]
+    return e.get(name)
+
+
+def merge_gait_cycles(cycles: list[dict]) -> dict:
+    """Sum per-episode gait-cycle accumulators and turn them into mean / sd per phase bin."""
+    tot = empty_gait_cycle()
+    for c in cycles:
+        for k, v in c.items():
+            tot[k] = [a + b for a, b in zip(tot[k], v)]
+    n = np.asarray(tot["n"], dtype=float)
+    out: dict[str, Any] = {"bins": GAIT_BINS, "phase": ((np.arange(GAIT_BINS) + 0.5) / GAIT_BINS).tolist(),
+                           "n": tot["n"]}
+    with np.errstate(invalid="ignore", divide="ignore"):
+        for k in GAIT_FIELDS:
+            mean = np.asarray(tot[f"{k}_sum"]) / n
+            var = np.maximum(np.asarray(tot[f"{k}_sq"]) / n - mean**2, 0.0)
+            out[f"{k}_mean"] = [None if not np.isfinite(v) else float(v) for v in mean]
+            out[f"{k}_sd"] = [None if not np.isfinite(v) else float(v) for v in np.sqrt(var)]
+    return out
 
 
 def summarize(episodes: list[dict]) -> dict:
@@ -64,6 +122,20 @@ def summarize(episodes: list[dict]) -> dict:
         "peak_grf_raw_bw": _mean([e["peak_grf_raw_bw"] for e in episodes]),
         "torque_rms_knee": _mean([e["torque_rms"][0] for e in episodes]),
         "torque_rms_ankle": _mean([e["torque_rms"][1] for e in episodes]),
+        "torque_peak_knee": _mean([e["torque_peak"][0] for e in episodes]),
+        "torque_peak_ankle": _mean([e["torque_peak"][1] for e in episodes]),
+        "distance_m": _mean([e["distance_m"] for e in episodes]),
+        "distance_before_fall_m": _mean([e["distance_m"] for e in episodes if e["fell"]]),
+        "strides_before_fall": _mean([e["strides"] for e in episodes if e["fell"]]),
+        "positive_work_j": _mean([e["positive_work_j"] for e in episodes]),
+        "cost_of_transport": _mean([e["cost_of_transport"] for e in episodes]),
+        "clf_relaxation_active": _mean([e.get("clf_relaxation_active") for e in episodes]),
+        "clf_violation_per_stride": _mean([e.get("clf_violation_per_stride") for e in episodes]),
+        "solve_time_us_p50": _mean([e.get("solve_time_us_p50") for e in episodes]),
+        "solve_time_us_p99": _mean([e.get("solve_time_us_p99") for e in episodes]),
+        "ci95": {"fall_rate": wilson_interval(sum(e["fell"] for e in episodes), len(episodes)),
+                 **{k: t_interval([_field(e, k) for e in episodes], lower=None if k == "speed_mps" else 0.0)
+                    for k in CI_METRICS}},
     }
 
 
@@ -77,9 +149,10 @@ def evaluate(policy_name: str, env_id: str, env_kwargs: dict[str, Any] | None = 
     env = gym.make(env_id, **kwargs)
     try:
         policy = make_policy(policy_name, env)
-        records = []
+        records, cycles = [], []
         for i in range(episodes):
             records.append(run_episode(env, policy, seed + i))
+            cycles.append(records[-1].pop("gait_cycle"))
             if progress:
                 r = records[-1]
                 print(f"  episode {i + 1}/{episodes} seed={r['seed']} strides={r['strides']} fell={r['fell']} "
@@ -90,7 +163,8 @@ def evaluate(policy_name: str, env_id: str, env_kwargs: dict[str, Any] | None = 
     return {"policy": policy_name, "env_id": env_id, "env_kwargs": env_kwargs or {}, "strides": strides,
             "seeds": [seed + i for i in range(episodes)], "versions": versions(),
             "protocol": {"name": "flat-v0", "episode_seed": "seed + i", "max_strides": strides},
-            "target_speed_mps": target_speed, "episodes": records, "summary": summarize(records)}
+            "target_speed_mps": target_speed, "episodes": records, "summary": summarize(records),
+            "gait_cycle": merge_gait_cycles(cycles)}
 
 
 def write_json(doc: dict, path: str) -> None:

@@ -5,8 +5,9 @@ A *suite* lists conditions (env id + kwargs), episodes, the first seed and the s
 :func:`prosthenv.evaluate.evaluate` document plus provenance: suite name/version, git commit) to
 ``OUT/runs/<suite>/<policy>__<condition>.json`` — atomically (temp file + rename), so an
 interrupted leaderboard loses only the runs in flight, and a rerun skips every run whose file
-exists with the same suite version. ``OUT/leaderboard.json`` and ``OUT/leaderboard.md`` (ranked
-tables per condition: fall rate ↑, then knee + ankle RMSE ↑) are rebuilt from the run files.
+exists with the same suite version. ``OUT/leaderboard.json``, ``OUT/leaderboard.md`` (ranked
+tables per condition: fall rate ↑, then knee + ankle RMSE ↑), ``OUT/leaderboard.html`` and the
+plots in ``OUT/plots/`` (:mod:`prosthenv.report`) are rebuilt from the run files.
 """
 
 from __future__ import annotations
@@ -24,9 +25,9 @@ FLAT_CONDITIONS = {
     "flat-S2": {"env_id": "prosthenv/TransfemoralWalk-v0", "env_kwargs": {"subject": "S2"}},
 }
 SUITES: dict[str, dict[str, Any]] = {
-    "quick": {"version": 1, "episodes": 3, "seed": 0, "strides": 20, "conditions": FLAT_CONDITIONS,
+    "quick": {"version": 2, "episodes": 3, "seed": 0, "strides": 20, "conditions": FLAT_CONDITIONS,
               "description": "flat ground, S1 and S2, 3 episodes of at most 20 strides (about a minute on 2 cores)"},
-    "full": {"version": 1, "episodes": 5, "seed": 0, "strides": 100, "conditions": FLAT_CONDITIONS,
+    "full": {"version": 2, "episodes": 5, "seed": 0, "strides": 100, "conditions": FLAT_CONDITIONS,
              "description": "flat ground, S1 and S2, 5 episodes of at most 100 strides (the reference leaderboard)"},
 }
 """Suites as data. Bump ``version`` whenever a suite's content changes (old runs are then redone)."""
@@ -96,15 +97,24 @@ def run_suite(suite_name: str, policies: list[str], out: str = "results", worker
         f"on {workers} worker(s)")
     if not jobs:
         log("nothing to recompute")
-    done = 0
+    done, t0 = 0, time.perf_counter()
     if jobs:
         with ProcessPoolExecutor(max_workers=max(workers, 1)) as pool:
             futures = [pool.submit(_run_one, j) for j in jobs]
             for fut in as_completed(futures):
                 policy, condition, wall = fut.result()
                 done += 1
-                log(f"[{done + skipped}/{total}] {policy} on {condition} ({wall:.0f} s)")
+                log(progress_line(done, len(jobs), skipped, time.perf_counter() - t0,
+                                  f"{policy} on {condition} ({wall:.0f} s)"))
     return write_tables(suite_name, policies, out)
+
+
+def progress_line(done: int, todo: int, skipped: int, elapsed: float, what: str, width: int = 20) -> str:
+    """``[#####-----] 7/12 (2 skipped) 40 s, ETA 30 s — pd on flat-S1 (5 s)``."""
+    filled = int(round(width * done / max(todo, 1)))
+    eta = elapsed / done * (todo - done) if done else float("nan")
+    return (f"[{'#' * filled}{'-' * (width - filled)}] {done + skipped}/{todo + skipped} "
+            f"({skipped} skipped) {elapsed:.0f} s, ETA {eta:.0f} s — {what}")
 
 
 def _score(s: dict) -> tuple[float, float]:
@@ -113,18 +123,22 @@ def _score(s: dict) -> tuple[float, float]:
 
 
 def write_tables(suite_name: str, policies: list[str], out: str) -> dict:
-    """Rebuild ``leaderboard.json`` / ``leaderboard.md`` from the run files of ``suite_name``."""
+    """Rebuild ``leaderboard.json`` / ``.md`` / ``.html`` (and the plots) from the run files of ``suite_name``."""
+    from prosthenv.report import write_report
+
     suite = SUITES[suite_name]
     board: dict[str, Any] = {"suite": suite_name, "version": suite["version"], "description": suite["description"],
                              "conditions": {}}
+    docs: dict[str, dict[str, dict]] = {}
     for condition in suite["conditions"]:
-        rows = []
+        rows, docs[condition] = [], {}
         for policy in policies:
             path = run_path(out, suite_name, policy, condition)
             if not _done(path, suite["version"]):
                 continue
             with open(path) as f:
                 doc = json.load(f)
+            docs[condition][policy] = doc
             rows.append({"policy": policy, **doc["summary"], "target_speed_mps": doc["target_speed_mps"],
                          "run": os.path.relpath(path, out)})
         rows.sort(key=lambda r: _score(r))
@@ -133,6 +147,7 @@ def write_tables(suite_name: str, policies: list[str], out: str) -> dict:
         json.dump(board, f, indent=2)
     with open(os.path.join(out, "leaderboard.md"), "w") as f:
         f.write(markdown(board))
+    write_report(board, docs, out)
     return board
 
 
@@ -144,14 +159,16 @@ def markdown(board: dict) -> str:
     for condition, rows in board["conditions"].items():
         lines += [f"## {condition}", "",
                   "| # | policy | fall rate | strides | RMSE knee | RMSE ankle | knee stance / swing | "
-                  "ankle stance / swing | speed (target) m/s | torque RMS knee / ankle N·m |",
-                  "|---|---|---|---|---|---|---|---|---|---|"]
+                  "ankle stance / swing | speed (target) m/s | CoT | torque RMS knee / ankle N·m | solve p50 µs |",
+                  "|---|---|---|---|---|---|---|---|---|---|---|---|"]
         for k, r in enumerate(rows, 1):
             lines.append(
                 f"| {k} | `{r['policy']}` | {r['fall_rate']:.2f} | {r['strides_mean']:.1f} | {fmt(r['rmse_knee'])} | "
                 f"{fmt(r['rmse_ankle'])} | {fmt(r['rmse_knee_stance'])} / {fmt(r['rmse_knee_swing'])} | "
                 f"{fmt(r['rmse_ankle_stance'])} / {fmt(r['rmse_ankle_swing'])} | {fmt(r['speed_mps'], 2)} "
-                f"({r['target_speed_mps']:.2f}) | {fmt(r.get('torque_rms_knee'), 1)} / {fmt(r.get('torque_rms_ankle'), 1)} |")
+                f"({r['target_speed_mps']:.2f}) | {fmt(r.get('cost_of_transport'))} | "
+                f"{fmt(r.get('torque_rms_knee'), 1)} / {fmt(r.get('torque_rms_ankle'), 1)} | "
+                f"{fmt(r.get('solve_time_us_p50'), 0)} |")
         lines.append("")
     return "\n".join(lines)
 
@@ -172,5 +189,5 @@ def main_cli(suite: str, policies: list[str] | None, out: str, workers: int) -> 
     except KeyboardInterrupt:
         print("interrupted: finished runs are kept; rerun the same command to resume", file=sys.stderr)
         return 130
-    print(f"wrote {os.path.join(out, 'leaderboard.md')} and leaderboard.json")
+    print(f"wrote {os.path.join(out, 'leaderboard.md')}, leaderboard.json, leaderboard.html and plots/")
     return 0

@@ -10,6 +10,8 @@ time as a small solve) and falls back to the public API otherwise.
 
 from __future__ import annotations
 
+import time
+
 import numpy as np
 import osqp
 import scipy.sparse as sp
@@ -51,10 +53,14 @@ class DenseQP:
         self._ext = ext if ok else None
         self.status = 0
         self.iterations = 0
+        self.solve_time_us = 0.0
 
     def solve(self, P: np.ndarray | None, q: np.ndarray, l: np.ndarray, u: np.ndarray,
               A: np.ndarray | None = None) -> tuple[np.ndarray, bool]:
-        """Update (P and A optional: same pattern, new values), solve; return ``(x, accepted)``."""
+        """Update (P and A optional: same pattern, new values), solve; return ``(x, accepted)``.
+
+        ``solve_time_us``: wall-clock time of this call (data update + solve), for the benchmarks."""
+        t0 = time.perf_counter()
         Px = None if P is None else P[self._P_rows, self._P_cols]
         Ax = None if A is None else A[self._A_rows, self._A_cols]
         if self._ext is not None:
@@ -70,4 +76,5 @@ class DenseQP:
             res = self.solver.solve(raise_error=False)
             info, x = res.info, res.x
         self.status, self.iterations = info.status_val, info.iter
+        self.solve_time_us = (time.perf_counter() - t0) * 1e6
         return x, self.status in ACCEPTED

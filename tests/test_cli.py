@@ -42,3 +42,25 @@ def test_leaderboard_and_list_errors(tmp_path):
     assert not (tmp_path / "leaderboard.md").exists()
     r = _run("list")
     assert r.returncode == 0 and "quick" in r.stdout and "idclfqp-sensor" in r.stdout
+
+
+def test_render_writes_a_video(tmp_path):
+    """``prosthenv render`` records a short episode offscreen (MUJOCO_GL=osmesa in CI)."""
+    import os
+
+    import pytest
+
+    imageio = pytest.importorskip("imageio.v2")
+    out = tmp_path / "walk.gif"
+    env = {**os.environ, "MUJOCO_GL": os.environ.get("MUJOCO_GL", "osmesa")}
+    r = subprocess.run([sys.executable, "-m", "prosthenv.cli", "render", "--policy", "pd", "--strides", "1",
+                        "--fps", "10", "--width", "96", "--height", "72", "--out", str(out)],
+                       capture_output=True, text=True, env=env)
+    if r.returncode != 0 and ("OSMesa" in r.stderr or "gladLoadGL" in r.stderr or "mjr_" in r.stderr):
+        pytest.skip(f"offscreen rendering unavailable: {r.stderr[-300:]}")
+    assert r.returncode == 0, r.stderr
+    frames = imageio.mimread(str(out))
+    assert len(frames) >= 5 and frames[0].shape[:2] == (72, 96)
+    assert max(f.std() for f in frames) > 0  # not blank
+    bad = _run("render", "--policy", "pd", "--out", str(tmp_path / "x.avi"))
+    assert bad.returncode == 2 and ".mp4 or .gif" in bad.stderr

@@ -23,6 +23,16 @@ def test_second_run_recomputes_nothing_and_tables_rank(tiny_suite, tmp_path):
     run = json.loads((tmp_path / "runs" / "tiny" / "pd__flat-S1.json").read_text())
     assert run["suite"] == {"name": "tiny", "version": 7, "condition": "flat-S1"} and "versions" in run
     assert (tmp_path / "leaderboard.md").read_text().count("`pd`") == 1
+    page = (tmp_path / "leaderboard.html").read_text()
+    assert page.count('<td class="p">pd</td>') == 1 and page.count('<td class="p">passive</td>') == 1
+    import re
+
+    images = re.findall(r'<img src="([^"]+)"', page)
+    assert "plots/rmse.png" in images and "plots/flat-S1_tracking.png" in images
+    assert all((tmp_path / src).stat().st_size > 1000 for src in images)  # every embedded plot exists
+    ci = run["summary"]["ci95"]
+    assert ci["fall_rate"][0] <= run["summary"]["fall_rate"] <= ci["fall_rate"][1]
+    assert len(run["gait_cycle"]["knee_mean"]) == run["gait_cycle"]["bins"]
     logs.clear()
     lb.run_suite(tiny_suite, ["pd", "passive"], str(tmp_path), workers=1, log=logs.append)
     assert any("nothing to recompute" in m for m in logs)

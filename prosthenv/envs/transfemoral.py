@@ -226,7 +226,8 @@ class TransfemoralWalkEnv(gym.Env):
         grf = float(self._contacts.force[:, 1].sum())
         return {
             "phase": float(ph.s), "domain": "stance" if ph.domain == STANCE else "swing",
-            "desired": desired.astype(float), "actual": sim.qpos[7:9].copy(), "fall": fall,
+            "desired": desired.astype(float), "actual": sim.qpos[7:9].copy(),
+            "joint_velocity": sim.qvel[7:9].copy(), "fall": fall,
             "strides": self.strides, "reward_terms": terms, "clipped": self._clipped,
             "torque": self._last_action.copy(), "time": self._time, "hip_x": float(sim.qpos[0]),
             "distance": float(sim.qpos[0]) - self._x0, "grf_z": grf, "weight": sim.weight,

@@ -59,8 +59,14 @@ def build_spec(body_model: BodyModel, timestep: float = 0.001, friction: float =
     spec.visual.global_.offwidth = 640
     spec.visual.global_.offheight = 480
 
-    ground = spec.worldbody.add_geom(name="ground", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[0, 0, 0.05],
-                                     rgba=[0.55, 0.6, 0.55, 1.0])
+    # A 0.5 m checker (visual only) so that walking speed is visible in videos.
+    spec.add_texture(name="floor_checker", type=mujoco.mjtTexture.mjTEXTURE_2D,
+                     builtin=mujoco.mjtBuiltin.mjBUILTIN_CHECKER, rgb1=[0.50, 0.55, 0.50], rgb2=[0.38, 0.42, 0.38],
+                     width=64, height=64)
+    mat = spec.add_material(name="floor", texrepeat=[1.0, 1.0], texuniform=True)
+    mat.textures[mujoco.mjtTextureRole.mjTEXROLE_RGB] = "floor_checker"
+    ground = spec.worldbody.add_geom(name="ground", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[0, 0, 0.5],
+                                     material="floor")
     ground.contype, ground.conaffinity = GROUND_GROUP
     ground.friction = [friction, 0.005, 0.0001]
     ground.solref = list(solref)
