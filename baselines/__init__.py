@@ -24,12 +24,18 @@ from prosthenv.baselines.pd import PDConfig, PDPolicy
 _REGISTRY: dict[str, Callable[[gym.Env], Policy]] = {
     "passive": PassivePolicy,
     "pd": PDPolicy,
+    "pd-mode": lambda env: PDPolicy(env, PDConfig(mode_aware=True)),
     "impedance-fsm": lambda env: ImpedanceFSMPolicy(env, OSL_PUBLISHED),
     "impedance-fsm-tuned": lambda env: ImpedanceFSMPolicy(env, TUNED),
 }
 for _v in IDCLFQP_VARIANTS:  # one implementation, configured: idclfqp-nosensor, -forceest, -sensor, -ess
     _REGISTRY[f"idclfqp-{_v}"] = (lambda v: lambda env: IDCLFQPPolicy(env, IDCLFQPConfig(variant=v)))(_v)
 _REGISTRY["idclfqp-oracle"] = OraclePolicy  # full-order upper bound; needs obs_mode="full"
+
+
+#: Env kwargs a policy needs (a richer observation: privileged state, terrain intent); evaluate()
+#: adds them unless the caller set them.
+POLICY_ENV_KWARGS: dict[str, dict] = {"idclfqp-oracle": {"obs_mode": "full"}, "pd-mode": {"obs_mode": "intent"}}
 
 
 def register_policy(name: str, factory: Callable[[gym.Env], Policy]) -> None:

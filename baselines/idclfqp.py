@@ -159,17 +159,17 @@ class IDCLFQPPolicy:
     def __init__(self, env: gym.Env, config: IDCLFQPConfig | None = None) -> None:
         self.config = c = config or IDCLFQPConfig()
         u = env.unwrapped
-        self.model = prosthesis_model(u.body_model)
+        self.model = prosthesis_model(u.controller_body_model)
         self.data = self.model.createData()
         self.foot = self.model.getFrameId("p_foot")
-        self.reference = GaitReference(u.body_model)  # the device's own copy of the reference
+        self.reference = GaitReference(u.controller_body_model)  # the device's own copy of the reference
         self.dt = float(u.dt)
         mode = getattr(u, "obs_mode", "prosthesis")
         names = ("knee_angle", "ankle_angle", "knee_velocity", "ankle_velocity", "imu_pitch", "imu_pitch_rate",
                  "imu_acc_x", "imu_acc_z", "socket_fx", "socket_fz", "socket_my", "insole_fz", "insole_my",
                  "phase", "domain")
         self._i = {n: index(n, mode) for n in names}
-        self.bw = float(u.subject.mass) * GRAVITY
+        self.bw = float(u.controller_subject.mass) * GRAVITY
         self.u_max = np.asarray(env.action_space.high, dtype=float)
         self.outputs = OutputCLF(self.reference, self.dt, c, mode)
         self.B = np.zeros((NQ, NU))

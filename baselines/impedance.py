@@ -91,7 +91,7 @@ class ImpedanceFSMPolicy:
         mode = getattr(u, "obs_mode", "prosthesis")
         self._i = {n: index(n, mode) for n in ("knee_angle", "ankle_angle", "knee_velocity", "ankle_velocity",
                                                 "socket_fz", "domain")}
-        self.bw = float(u.subject.mass) * GRAVITY  # the user's weight, as configured on the device
+        self.bw = float(u.controller_subject.mass) * GRAVITY  # the user's weight, as configured on the device
         self._low, self._high = env.action_space.low, env.action_space.high
         c = config
         self._k = np.array([[j.k for j in c.knee], [j.k for j in c.ankle]])  # (2, 4)

@@ -9,6 +9,10 @@ degrees, and the stance ankle is deliberately soft (400 N·m/rad): with the stat
 ankle (≥ 800) turned the late-stance plantarflexion reference into an over-strong push-off that drove
 the walker 25–40 % above the target speed and into falls (measured, see results/STATUS.md).
 No gravity compensation or feedforward (the thesis's PD is "traditional").
+
+``pd-mode``: the same PD tracking the *terrain-appropriate* reference — the level reference from the
+observation plus the adaptation offsets of :mod:`prosthenv.adaptation` for the terrain mode, ground
+angle and stair rise that an intent-recognition front end reports (``obs_mode="intent"``).
 """
 
 from __future__ import annotations
@@ -19,7 +23,9 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-from prosthenv.envs.observation import index
+from prosthenv.adaptation import offsets, velocity_offsets
+from prosthenv.envs.observation import INTENT_FIELDS, index
+from prosthenv.terrain import MODES
 
 
 @dataclass(frozen=True)
@@ -30,6 +36,7 @@ class PDConfig:
     kd_stance: tuple[float, float] = (30.0, 10.0)
     kp_swing: tuple[float, float] = (250.0, 150.0)
     kd_swing: tuple[float, float] = (12.0, 6.0)
+    mode_aware: bool = False  # pd-mode: track the terrain-appropriate reference (needs obs_mode="intent")
 
 
 class PDPolicy:
@@ -47,6 +54,14 @@ class PDPolicy:
         self._gains = {True: (np.array(c.kp_stance), np.array(c.kd_stance)),
                        False: (np.array(c.kp_swing), np.array(c.kd_swing))}
         self._low, self._high = env.action_space.low, env.action_space.high
+        if self.config.mode_aware:
+            if mode != "intent":
+                raise ValueError(f"pd-mode needs the terrain mode in the observation: make the env with "
+                                 f"obs_mode='intent' (got {mode!r})")
+            self._i_intent = [index(n, mode) for n in INTENT_FIELDS]
+            self._i_s = index("phase", mode)
+            u = env.unwrapped
+            self._stride_time = float(u.reference.stride_time)
 
     def reset(self) -> None:
         pass
@@ -55,5 +70,12 @@ class PDPolicy:
                 deterministic: bool = True) -> tuple[np.ndarray, Any]:
         o = np.asarray(observation, dtype=np.float64)
         kp, kd = self._gains[bool(o[self._i_dom] > 0.5)]
-        u = kp * (o[self._i_qd] - o[self._i_q]) + kd * (o[self._i_vd] - o[self._i_v])
+        qd, vd = o[self._i_qd], o[self._i_vd]
+        if self.config.mode_aware:
+            intent = o[self._i_intent]
+            terrain = MODES[int(np.argmax(intent[:len(MODES)]))]
+            alpha, rise, s = float(intent[-2]), float(intent[-1]), float(o[self._i_s])
+            qd = qd + offsets(terrain, alpha, rise, s)[1:]
+            vd = vd + velocity_offsets(terrain, alpha, rise, s, 1.0 / self._stride_time)[1:]
+        u = kp * (qd - o[self._i_q]) + kd * (vd - o[self._i_v])
         return np.clip(u, self._low, self._high).astype(np.float32), state

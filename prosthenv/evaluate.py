@@ -142,9 +142,9 @@ def summarize(episodes: list[dict]) -> dict:
 def evaluate(policy_name: str, env_id: str, env_kwargs: dict[str, Any] | None = None, episodes: int = 5,
              strides: int = 100, seed: int = 0, progress: bool = False) -> dict:
     """Run ``episodes`` episodes (episode i seeded ``seed + i``) of at most ``strides`` strides."""
-    from prosthenv.baselines import make_policy
+    from prosthenv.baselines import POLICY_ENV_KWARGS, make_policy
 
-    kwargs = dict(env_kwargs or {})
+    kwargs = {**POLICY_ENV_KWARGS.get(policy_name, {}), **(env_kwargs or {})}
     kwargs["max_strides"] = strides
     env = gym.make(env_id, **kwargs)
     try:

@@ -49,6 +49,7 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
+from prosthenv.adaptation import offsets
 from prosthenv.params import CONTACT_RADIUS, human_torque_limits
 from prosthenv.qp import OSQP_INFTY, DenseQP
 from prosthenv.reference import GaitReference
@@ -126,6 +127,10 @@ class VirtualHuman:
         self.cfg = config or HumanConfig()
         self.tau_max = human_torque_limits(sim.body_model.subject)
         self.speed = reference.speed
+        #: The ground the human sees (a :class:`prosthenv.terrain.Terrain`; None = flat) and the
+        #: terrain context ``(mode, ground angle, stair rise)`` ahead, set by the env every step.
+        self.terrain = None
+        self.context: tuple[str, float, float] = ("level", 0.0, 0.0)
         self.reset()
 
     def reset(self, s: float = 0.0) -> None:
@@ -213,7 +218,8 @@ class VirtualHuman:
         J, jdqd = jac[0]
         pv = J @ v
         ax = cfg.foot_kp * (q[0] + x_rel + shift - pts[0, 0]) + cfg.foot_kd * (v[0] + dx_rel * s_dot - pv[0]) - jdqd[0]
-        az = cfg.foot_kp * (CONTACT_RADIUS + h + bump - pts[0, 1]) + cfg.foot_kd * (dh * s_dot + dbump - pv[1]) - jdqd[1]
+        g = self._ground_ahead(pts[0, 0], u)
+        az = cfg.foot_kp * (CONTACT_RADIUS + h + bump + g - pts[0, 1]) + cfg.foot_kd * (dh * s_dot + dbump - pv[1]) - jdqd[1]
         T.add(J[0], ax, cfg.w_foot)
         T.add(J[1], az, cfg.w_foot)
         self._toe_task(T, jac, pts, 1, s, u, s_dot, cfg.w_foot)
@@ -226,8 +232,22 @@ class VirtualHuman:
         bump = cfg.heel_clearance * math.sin(math.pi * u)
         J, jdqd = jac[k]
         zv = J[1] @ self.sim.qvel
-        acc = cfg.foot_kp * (CONTACT_RADIUS + h + bump - pts[k, 1]) + cfg.foot_kd * (dh * s_dot - zv) - jdqd[1]
+        g = self._ground_ahead(pts[k, 0], u)
+        acc = cfg.foot_kp * (CONTACT_RADIUS + h + bump + g - pts[k, 1]) + cfg.foot_kd * (dh * s_dot - zv) - jdqd[1]
         T.add(J[1], acc, w)
+
+    def _ground_ahead(self, x: float, u: float) -> float:
+        """Ground height a swing point at ``x`` must clear: the highest ground from just behind it to
+        where it will be over the rest of its swing (``u``: swing progress) — the human sees the ground."""
+        if self.terrain is None or self.terrain.flat:
+            return 0.0
+        return self.terrain.ground_max(x - 0.03, x + 0.3 * (1.0 - u) + 0.03)
+
+    def _ground_under(self, xs) -> float:
+        """Mean ground height under the points ``xs`` (supporting feet)."""
+        if self.terrain is None or self.terrain.flat:
+            return 0.0
+        return float(np.mean(self.terrain.height(np.asarray(xs))))
 
     def _mid_swing(self, s_leg: float) -> bool:
         """Is a leg at gait phase ``s_leg`` between its push-off and its expected touchdown window?"""
@@ -256,8 +276,12 @@ class VirtualHuman:
         boost = np.concatenate([self._clearance(s + 0.5), self._clearance(s)[:1]])
         h = sim.data.qfrc_bias
 
-        # Reference joint targets at the phase (angles, velocities, accelerations).
+        # Reference joint targets at the phase (angles, velocities, accelerations), adapted to the
+        # terrain ahead (prosthenv.adaptation; zero on level ground).
+        mode, alpha, rise = self.context
         q_ref = both[_I_Q] + boost
+        if mode != "level" or alpha != 0.0:
+            q_ref = q_ref + np.concatenate([offsets(mode, alpha, rise, s + 0.5), offsets(mode, alpha, rise, s)[:1]])
         qd_ref = both[_I_DQ] * s_dot
         qdd_ref = both[_I_D2Q] * (s_dot * s_dot)
         T = self._tasks
@@ -319,7 +343,10 @@ class VirtualHuman:
 
         # Hip height along the reference's kinematic hip trajectory while any foot supports.
         if left_contact or pros_contact:
-            z_ref = ref.hip(s)[1]
+            # Relative to the ground under the supporting feet, continued along the perceived ground
+            # angle to below the hip (on a ramp the hip rises/falls with x through the stance).
+            sup = [pts[k, 0] for k in range(4) if active[k]] or [q[0]]
+            z_ref = ref.hip(s)[1] + self._ground_under(sup) + math.tan(alpha) * (q[0] - float(np.mean(sup)))
             T.add_dof(1, cfg.height_kp * (z_ref - q[1]) - cfg.height_kd * v[1], cfg.w_height)
 
         # Forward COM speed (integrally corrected command): sound-leg push, or residual-hip drive.

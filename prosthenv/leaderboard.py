@@ -32,8 +32,6 @@ SUITES: dict[str, dict[str, Any]] = {
 }
 """Suites as data. Bump ``version`` whenever a suite's content changes (old runs are then redone)."""
 
-#: Policies that need the privileged observation get it added to the condition's kwargs.
-PRIVILEGED = {"idclfqp-oracle": {"obs_mode": "full"}}
 
 
 def git_commit() -> str | None:
@@ -63,7 +61,7 @@ def _run_one(job: tuple[str, str, str, dict, str, str | None]) -> tuple[str, str
     from prosthenv.evaluate import evaluate
 
     suite = SUITES[suite_name]
-    kwargs = {**spec["env_kwargs"], **PRIVILEGED.get(policy, {})}
+    kwargs = dict(spec["env_kwargs"])
     t0 = time.perf_counter()
     doc = evaluate(policy, spec["env_id"], kwargs, suite["episodes"], suite["strides"], suite["seed"])
     doc["suite"] = {"name": suite_name, "version": suite["version"], "condition": condition}

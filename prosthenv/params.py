@@ -129,6 +129,22 @@ SUBJECTS: dict[str, Subject] = {
 }
 
 
+RANDOM_SUBJECT_RANGES = {"height": (1.55, 1.90), "bmi": (19.0, 29.0), "sex": ("female", "male")}
+"""``subject="random"``: sex uniform, height uniform in 1.55–1.90 m, mass from a BMI uniform in
+19–29 kg/m² (mass = BMI · height²) — adult ranges of the WBDS cohort and of transfemoral amputee
+studies (documented choice)."""
+
+
+def random_subject(rng: np.random.Generator) -> Subject:
+    """Draw a subject from :data:`RANDOM_SUBJECT_RANGES` (fixed draw order: sex, height, BMI)."""
+    r = RANDOM_SUBJECT_RANGES
+    sex = r["sex"][int(rng.integers(0, 2))]
+    height = float(rng.uniform(*r["height"]))
+    mass = float(rng.uniform(*r["bmi"])) * height**2
+    return Subject(name=f"random-{sex[0]}-{height:.2f}m-{mass:.1f}kg", height=round(height, 3),
+                   mass=round(mass, 2), sex=sex)
+
+
 def make_subject(spec: str | dict | Subject) -> Subject:
     """Return a :class:`Subject` from a preset name (``"S1"``, ``"S2"``), a kwargs dict or a Subject."""
     if isinstance(spec, Subject):

@@ -59,6 +59,14 @@ class WalkerSim:
         self._jp = np.zeros((4, 3, m.nv))
         self._jpd = np.zeros((4, 3, m.nv))
         self._f6 = np.zeros(6)
+        self.hfield = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_HFIELD, "terrain")
+        self._is_ground = np.zeros(m.ngeom, dtype=bool)
+        self._is_ground[self.ground_geom] = True
+        self.terrain = None  # a prosthenv.terrain.Terrain when the model has a height field
+        if self.hfield >= 0:
+            self.tile_geoms = np.array([gid(f"tile_{n}") for n in CONTACT_NAMES])
+            self._is_ground[self.tile_geoms] = True
+            self._tile_mocap = m.body_mocapid[m.geom_bodyid[self.tile_geoms]]
         assert tuple(mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_ACTUATOR, i) for i in range(m.nu)) == ACTUATED_JOINTS
 
     # -- state ---------------------------------------------------------------------------------
@@ -74,11 +82,59 @@ class WalkerSim:
         mujoco.mj_resetData(self.model, self.data)
         self.data.qpos[:] = qpos
         self.data.qvel[:] = qvel
+        if self.terrain is not None:
+            mujoco.mj_kinematics(self.model, self.data)
+            self.update_tiles()
         mujoco.mj_forward(self.model, self.data)
+
+    def set_terrain(self, heights: np.ndarray) -> None:
+        """Write a height profile (``ncol`` samples along x, metres) into the terrain height field."""
+        from prosthenv.model.mujoco_model import HFIELD_Z_RANGE
+
+        if self.hfield < 0:
+            raise ValueError("this model has a flat ground plane; build it with terrain_grid for a terrain")
+        m = self.model
+        ncol, nrow = int(m.hfield_ncol[self.hfield]), int(m.hfield_nrow[self.hfield])
+        h = np.asarray(heights, dtype=float)
+        if h.shape != (ncol,) or np.max(np.abs(h)) > HFIELD_Z_RANGE / 2:
+            raise ValueError(f"terrain heights must have shape ({ncol},) and |h| <= {HFIELD_Z_RANGE / 2} m")
+        adr = int(m.hfield_adr[self.hfield])
+        m.hfield_data[adr:adr + nrow * ncol] = np.tile(h / HFIELD_Z_RANGE + 0.5, nrow)
+
+    def use_terrain(self, terrain) -> None:
+        """Simulate on ``terrain`` (a :class:`prosthenv.terrain.Terrain` on this model's grid): heights
+        into the height field (visual, and the ground for every non-foot geom) and the foot tiles."""
+        self.set_terrain(terrain.heights)
+        self.terrain = terrain
+
+    def update_tiles(self) -> None:
+        """Put each foot point's tile under it: top face = the terrain's tangent plane at the point's x
+        (slope from ±CONTACT_RADIUS; inside a stair riser it is the riser's slope)."""
+        from prosthenv.model.mujoco_model import TILE_HALF_THICKNESS
+
+        t, d = self.terrain, self.data
+        x = d.geom_xpos[self.contact_geoms, 0]
+        xs = np.concatenate([x, x - CONTACT_RADIUS, x + CONTACT_RADIUS])
+        h = t.height(xs)
+        z = h[:4]
+        theta = np.arctan((h[8:] - h[4:8]) / (2 * CONTACT_RADIUS))
+        c, s = np.cos(theta), np.sin(theta)
+        # Tile x-axis along (cos θ, 0, sin θ): rotation about +y by −θ; centre half a thickness below.
+        d.mocap_pos[self._tile_mocap] = np.stack([x + s * TILE_HALF_THICKNESS, np.zeros(4),
+                                                  z - c * TILE_HALF_THICKNESS], axis=1)
+        d.mocap_quat[self._tile_mocap] = np.stack([np.cos(-theta / 2), np.zeros(4), np.sin(-theta / 2),
+                                                   np.zeros(4)], axis=1)
+
+    def set_surface(self, friction: float, timeconst: float, dampratio: float) -> None:
+        """Ground contact properties: sliding friction and MuJoCo soft-contact (time constant, damping ratio)."""
+        self.model.geom_friction[self.ground_geom, 0] = friction
+        self.model.geom_solref[self.ground_geom] = (timeconst, dampratio)
 
     # -- stepping ------------------------------------------------------------------------------
     def begin_step(self) -> None:
         """Bring kinematics, M, bias forces and contacts up to date with the current state."""
+        if self.terrain is not None:
+            self.update_tiles()
         mujoco.mj_step1(self.model, self.data)
 
     def finish_step(self, ctrl: np.ndarray, n_substeps: int, substep_hook=None) -> None:
@@ -89,6 +145,8 @@ class WalkerSim:
         for _ in range(n_substeps - 1):
             if substep_hook is not None:
                 substep_hook()
+            if self.terrain is not None:
+                self.update_tiles()
             mujoco.mj_step(self.model, d)
 
     # -- quantities (valid after begin_step / mj_forward) --------------------------------------
@@ -129,7 +187,8 @@ class WalkerSim:
         for i in range(d.ncon):
             c = d.contact[i]
             g1, g2 = c.geom[0], c.geom[1]
-            g = g2 if g1 == self.ground_geom else g1
+            ground1 = self._is_ground[g1]
+            g = g2 if ground1 else g1
             k = self._geom_to_contact[g]
             if k < 0:
                 if c.dist < 0.0:
@@ -142,7 +201,7 @@ class WalkerSim:
             mujoco.mj_contactForce(m, d, i, f6)
             # f6 is in the contact frame (normal first); rotate to world. frame rows = axes.
             fw = c.frame.reshape(3, 3).T @ f6[:3]
-            if g1 != self.ground_geom:  # force on geom2 by geom1 convention: make it "ground on foot"
+            if not ground1:  # force on geom2 by geom1 convention: make it "ground on foot"
                 fw = -fw
             force[k] += fw[[0, 2]]
         return ContactState(active, force, other)

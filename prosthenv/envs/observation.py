@@ -30,7 +30,14 @@ FULL_EXTRA_FIELDS = (
 """Appended in ``obs_mode="full"``: the privileged full state (no global x), the contact flags, the
 human's phase and its most recent joint torques (held until it re-plans at ``human_hz``; for oracles)."""
 
-OBS_MODES = {"prosthesis": PROSTHESIS_FIELDS, "full": PROSTHESIS_FIELDS + FULL_EXTRA_FIELDS}
+INTENT_FIELDS = ("mode_level", "mode_ramp_up", "mode_ramp_down", "mode_stairs_up", "mode_stairs_down",
+                 "ground_angle", "stair_rise")
+"""Appended in ``obs_mode="intent"``: the terrain mode one-hot (:data:`prosthenv.terrain.MODES` order),
+the ground angle ahead [rad, + uphill; low-passed, τ = 0.3 s] and the stair riser height [m] — what an
+intent-recognition front end would report (here: exact)."""
+
+OBS_MODES = {"prosthesis": PROSTHESIS_FIELDS, "full": PROSTHESIS_FIELDS + FULL_EXTRA_FIELDS,
+             "intent": PROSTHESIS_FIELDS + INTENT_FIELDS}
 
 
 def index(name: str, mode: str = "prosthesis") -> int:

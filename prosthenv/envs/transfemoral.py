@@ -69,10 +69,13 @@ import gymnasium as gym
 import mujoco
 import numpy as np
 
+from prosthenv.adaptation import offsets, velocity_offsets
 from prosthenv.envs.observation import OBS_MODES, index
 from prosthenv.human import HumanConfig, VirtualHuman
 from prosthenv.initial import reference_state
-from prosthenv.params import Prosthesis, build_body, make_subject
+from prosthenv.params import Prosthesis, build_body, make_subject, random_subject
+from prosthenv.sensors import N_SENSOR, SensorModel
+from prosthenv.terrain import MODES, make_terrain, parse_surface, parse_terrain
 from prosthenv.phase import STANCE, PhaseEstimator
 from prosthenv.reference import GaitReference
 from prosthenv.sim import WalkerSim
@@ -80,6 +83,8 @@ from prosthenv.sim import WalkerSim
 DEFAULT_REWARD_WEIGHTS = {"track": 1.0, "alive": 1.0, "effort": 0.1}
 START_PHASE = 0.8  # start in prosthesis mid-swing, sound foot flat in mid-stance
 TRACK_SIGMA = 0.1
+ALPHA_TAU = 0.3  # s, low-pass of the ground angle the human (and intent recognition) perceives
+TERRAIN_DX = 0.04  # m, terrain height-field resolution
 
 
 class TransfemoralWalkEnv(gym.Env):
@@ -92,7 +97,9 @@ class TransfemoralWalkEnv(gym.Env):
                  human_hz: float = 100.0,
                  obs_mode: str = "prosthesis", reward_weights: dict | None = None, init_noise: float = 0.02,
                  render_mode: str | None = None, width: int = 640, height: int = 480,
-                 human_config: HumanConfig | None = None) -> None:
+                 human_config: HumanConfig | None = None, terrain: str | dict | None = None,
+                 surface: str | dict | None = None, sensors: str | dict | None = None,
+                 controller_subject: str | dict | None = None) -> None:
         if obs_mode not in OBS_MODES:
             raise ValueError(f"unknown obs_mode {obs_mode!r}; allowed: {sorted(OBS_MODES)}")
         if render_mode not in (None, "rgb_array"):
@@ -112,18 +119,19 @@ class TransfemoralWalkEnv(gym.Env):
                 raise ValueError(f"unknown reward weight {k!r}; allowed: {sorted(weights)}")
             weights[k] = float(v)
         self.reward_weights = weights
-        self.subject = make_subject(subject)
-        self.body_model = build_body(self.subject, Prosthesis())
-        self.sim = WalkerSim(self.body_model, timestep=1.0 / physics_hz)
-        self.reference = GaitReference(self.body_model, speed=speed)
-        self.human = VirtualHuman(self.sim, self.reference, human_config)
-        self.phase = PhaseEstimator(self.reference.phase_at, self.reference.toe_off, self.sim.weight,
-                                    dt=1.0 / control_hz,
-                                    heel_strike_cop_max=0.5 * self.body_model.geometry["toe_x"])
+        self.terrain_params = parse_terrain(terrain)
+        self.surface = parse_surface(surface)
+        self.random_subject = subject == "random"
+        self._speed_arg, self._human_config, self._physics_hz = speed, human_config, physics_hz
         self.n_substeps = int(round(ratio))
         self.dt = 1.0 / control_hz
         self.max_strides = max_strides
-        self.max_time = max_time if max_time is not None else 1.5 * (max_strides + 1) * self.reference.stride_time
+        self._max_time_arg = max_time
+        self.sensors = SensorModel(sensors, self.dt)
+        self._controller_subject = None if controller_subject is None else make_subject(controller_subject)
+        # A random subject is drawn at every reset; until then the walker is built for S1.
+        self._renderer: mujoco.Renderer | None = None
+        self._build(make_subject("S1" if self.random_subject else subject))
         self.obs_mode = obs_mode
         self.init_noise = float(init_noise)
         self.torque_limit = self.body_model.prosthesis.torque_limit.astype(np.float64)
@@ -133,16 +141,66 @@ class TransfemoralWalkEnv(gym.Env):
         self.observation_space = gym.spaces.Box(-np.inf, np.inf, (n,), dtype=np.float32)
         self.render_mode = render_mode
         self._width, self._height = width, height
-        self._renderer: mujoco.Renderer | None = None
-        self._fall_height = 0.6 * self.reference.hip_height
+        self._terrain_dirty = False
         self._last_action = np.zeros(2)
         self._contacts = None
         self._i_desired = [index("knee_desired"), index("ankle_desired")]
         self._i_actual = [index("knee_angle"), index("ankle_angle")]
 
+    def _build(self, subject) -> None:
+        """(Re)build everything that depends on the simulated subject (one compiled model per subject;
+        terrain heights are rewritten into it at every reset)."""
+        self.subject = subject
+        self.body_model = build_body(subject, Prosthesis())
+        self.reference = GaitReference(self.body_model, speed=self._speed_arg)
+        ref = self.reference
+        self.max_time = (self._max_time_arg if self._max_time_arg is not None
+                         else 1.5 * (self.max_strides + 1) * ref.stride_time)
+        grid = None
+        if self.terrain_params["type"] != "flat":
+            length = 1.5 * 1.5 * ref.speed * self.max_time + 10.0  # walkway for a 50 % faster walker
+            length = TERRAIN_DX * math.ceil(length / TERRAIN_DX)
+            grid = (-2.0, length, int(round(length / TERRAIN_DX)) + 1)
+        self._terrain_grid = grid
+        surf = self.surface
+        self.sim = WalkerSim(self.body_model, timestep=1.0 / self._physics_hz, friction=surf["friction"],
+                             solref=(surf["timeconst"], surf["dampratio"]), terrain_grid=grid)
+        self.human = VirtualHuman(self.sim, ref, self._human_config)
+        self.phase = PhaseEstimator(ref.phase_at, ref.toe_off, self.sim.weight, dt=self.dt,
+                                    heel_strike_cop_max=0.5 * self.body_model.geometry["toe_x"])
+        self._fall_height = 0.6 * ref.hip_height
+        if self._renderer is not None:  # a new model: the renderer's GPU copy is stale
+            self._renderer.close()
+            self._renderer = None
+
+    @property
+    def controller_subject(self):
+        """The subject the *device* is configured for (``controller_subject`` kwarg; default: the
+        simulated one). Model-based baselines build their models from :attr:`controller_body_model`."""
+        return self._controller_subject or self.subject
+
+    @property
+    def controller_body_model(self):
+        if self._controller_subject is None:
+            return self.body_model
+        return build_body(self._controller_subject, Prosthesis())
+
     # -- gymnasium API ---------------------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
+        rng = self.np_random
+        # Draw order (fixed): subject, terrain, initial state, sensor biases.
+        if self.random_subject:
+            self._build(random_subject(rng))
+        if self._terrain_grid is not None:
+            x0, length, _ = self._terrain_grid
+            self.terrain = make_terrain(self.terrain_params, length, rng, x0=x0, dx=TERRAIN_DX)
+            self.sim.use_terrain(self.terrain)
+            self._terrain_dirty = True
+        else:
+            self.terrain = make_terrain(self.terrain_params, 0.0, rng)
+        self.human.terrain = self.terrain
+        self._alpha = 0.0
         ref = self.reference
         q, qd = reference_state(self.sim, ref, START_PHASE, rng=self.np_random, noise=self.init_noise)
         s_start = ref.toe_off if START_PHASE >= ref.toe_off else 0.0
@@ -155,7 +213,9 @@ class TransfemoralWalkEnv(gym.Env):
         self._tau_h = np.zeros(4)
         self._x0 = float(q[0])
         self._contacts = self.sim.contacts()
-        self._insole = self.sim.foot_load(self._contacts, "p")
+        self.sensors.reset(rng)
+        self._update_context()
+        self._measure()
         obs = self._observation()
         return obs, self._info(fall=False, terms={k: 0.0 for k in ("track", "alive", "effort")})
 
@@ -182,11 +242,13 @@ class TransfemoralWalkEnv(gym.Env):
         self._time += self.dt
 
         self._contacts = sim.contacts()
-        self._insole = sim.foot_load(self._contacts, "p")
-        self.phase.update(float(sim.qpos[0]), self._insole[0], self._insole[1])
+        self._update_context()
+        self._measure()
+        self.phase.update(float(sim.qpos[0]), self._sensed[11], self._sensed[12])
 
         q = sim.qpos
-        fall = bool(not np.all(np.isfinite(q)) or q[1] < self._fall_height or abs(q[2]) > 0.7
+        ground = self.terrain.height(float(q[0])) if np.isfinite(q[0]) else 0.0
+        fall = bool(not np.all(np.isfinite(q)) or q[1] - ground < self._fall_height or abs(q[2]) > 0.7
                     or self._contacts.other)
         obs = self._observation()
         e = obs[self._i_desired] - obs[self._i_actual]
@@ -206,18 +268,39 @@ class TransfemoralWalkEnv(gym.Env):
         """Completed prosthesis strides (heel strike to heel strike) this episode."""
         return max(self.phase.heel_strikes - 1, 0)
 
+    def _update_context(self) -> None:
+        """Terrain mode, perceived ground angle (low-passed) and stair rise ahead of the hip — what the
+        human sees (it adapts its gait) and what the terrain-appropriate reference is built from."""
+        x = float(self.sim.qpos[0]) if np.isfinite(self.sim.qpos[0]) else 0.0
+        t = self.terrain
+        self.mode = t.mode(x)
+        target = math.atan(t.slope(x + 0.3, 1.0)) if self.mode in ("ramp_up", "ramp_down") else 0.0
+        self._alpha += min(self.dt / ALPHA_TAU, 1.0) * (target - self._alpha)
+        self._rise = t.rise(x)
+        self.human.context = (self.mode, self._alpha, self._rise)
+
+    def _measure(self) -> None:
+        """The 13 sensor channels, true and as measured (:mod:`prosthenv.sensors`)."""
+        sim = self.sim
+        q, v = sim.qpos, sim.qvel
+        fz, my = sim.foot_load(self._contacts, "p")
+        true = np.array([q[7], q[8], v[7], v[8], *sim.socket_imu(), *sim.socket_wrench(), fz, my])
+        self._sensed = self.sensors(true, self.np_random)
+
     def _observation(self) -> np.ndarray:
         sim, ph, ref = self.sim, self.phase, self.reference
         q, v = sim.qpos, sim.qvel
-        fz, my = self._insole
         s = ph.s
         r = ref.leg_at(s)  # [q(3), dq/ds(3), ...] of the prosthesis leg at its phase
         s_dot = max(float(v[0]), 0.0) / ref.hip(s)[2]
-        self._desired = r[1:3].copy()
-        obs = [q[7], q[8], v[7], v[8], *sim.socket_imu(), *sim.socket_wrench(), fz, my, s,
-               float(ph.domain == STANCE), r[1], r[2], r[4] * s_dot, r[5] * s_dot]
+        # The observation carries the *level* reference (a device without intent recognition); the
+        # RMSE target is the terrain-appropriate one (level + adaptation offsets, prosthenv.adaptation).
+        self._desired = r[1:3] + offsets(self.mode, self._alpha, self._rise, s)[1:]
+        obs = [*self._sensed, s, float(ph.domain == STANCE), r[1], r[2], r[4] * s_dot, r[5] * s_dot]
         if self.obs_mode == "full":
             obs += [*q[1:], *v, *self._contacts.active.astype(float), self.human.phase % 1.0, *self._tau_h]
+        elif self.obs_mode == "intent":
+            obs += [float(self.mode == m) for m in MODES] + [self._alpha, self._rise]
         return np.asarray(obs, dtype=np.float32)
 
     def _info(self, fall: bool, terms: dict[str, float]) -> dict[str, Any]:
@@ -232,7 +315,10 @@ class TransfemoralWalkEnv(gym.Env):
             "torque": self._last_action.copy(), "time": self._time, "hip_x": float(sim.qpos[0]),
             "distance": float(sim.qpos[0]) - self._x0, "grf_z": grf, "weight": sim.weight,
             "human_phase": float(self.human.phase % 1.0), "event": ph.event,
-            "qp_failures": self.human.qp_failures, "dt": self.dt,
+            "qp_failures": self.human.qp_failures, "dt": self.dt, "mode": self.mode,
+            "ground_angle": self._alpha, "terrain": self.terrain.info(), "surface": dict(self.surface),
+            "subject": {"name": self.subject.name, "height": self.subject.height, "mass": self.subject.mass,
+                        "sex": self.subject.sex},
         }
 
     def render(self):
@@ -240,6 +326,10 @@ class TransfemoralWalkEnv(gym.Env):
             return None
         if self._renderer is None:
             self._renderer = mujoco.Renderer(self.sim.model, self._height, self._width)
+            self._terrain_dirty = True
+        if self._terrain_grid is not None and self._terrain_dirty:  # new heights → GPU copy
+            mujoco.mjr_uploadHField(self.sim.model, self._renderer._mjr_context, self.sim.hfield)
+            self._terrain_dirty = False
         self._renderer.update_scene(self.sim.data, camera="side")
         return self._renderer.render()
 

@@ -36,8 +36,16 @@ def _geom(body: mujoco.MjsBody, name: str, kind: mujoco.mjtGeom, size, rgba, pos
     return g
 
 
+TILE_BIT = 4  # contype bit of contact point 0 (points 1–3: the next bits)
+TILE_HALF_LENGTH = 0.1  # m
+TILE_HALF_THICKNESS = 0.05  # m
+HFIELD_Z_RANGE = 80.0  # m, elevation range of the terrain height field (heights within ±40 m)
+HFIELD_HALF_WIDTH = 0.5  # m, across the walkway (the walker is planar)
+
+
 def build_spec(body_model: BodyModel, timestep: float = 0.001, friction: float = 0.9,
-               solref: tuple[float, float] = (0.03, 1.0)) -> mujoco.MjSpec:
+               solref: tuple[float, float] = (0.03, 1.0),
+               terrain_grid: tuple[float, float, int] | None = None) -> mujoco.MjSpec:
     """Return the ``MjSpec`` of the walker on flat ground.
 
     :param timestep: physics step [s] (1 kHz default).
@@ -47,6 +55,10 @@ def build_spec(body_model: BodyModel, timestep: float = 0.001, friction: float =
         With MuJoCo's stiffer default-like 0.01 s the heel-strike transient reached 3–6 body
         weights and its collision losses stalled the small subject S1 (measured: 3/10 falls in
         100 strides vs 0/10 at 0.03 s).
+    :param terrain_grid: ``(x0, length, ncol)`` — the ground becomes a height field named
+        ``terrain`` of ``ncol`` samples over ``[x0, x0 + length]`` (heights written at run time by
+        :meth:`prosthenv.sim.WalkerSim.set_terrain`, so one compiled model serves every reset);
+        ``None``: the flat ground plane.
     """
     spec = mujoco.MjSpec()
     spec.modelname = f"prosthenv_{body_model.subject.name}"
@@ -65,8 +77,15 @@ def build_spec(body_model: BodyModel, timestep: float = 0.001, friction: float =
                      width=64, height=64)
     mat = spec.add_material(name="floor", texrepeat=[1.0, 1.0], texuniform=True)
     mat.textures[mujoco.mjtTextureRole.mjTEXROLE_RGB] = "floor_checker"
-    ground = spec.worldbody.add_geom(name="ground", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[0, 0, 0.5],
-                                     material="floor")
+    if terrain_grid is None:
+        ground = spec.worldbody.add_geom(name="ground", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[0, 0, 0.5],
+                                         material="floor")
+    else:
+        x0, length, ncol = terrain_grid
+        spec.add_hfield(name="terrain", size=[length / 2, HFIELD_HALF_WIDTH, HFIELD_Z_RANGE, 0.1], nrow=3,
+                        ncol=int(ncol), userdata=[0.5] * (3 * int(ncol)))
+        ground = spec.worldbody.add_geom(name="ground", type=mujoco.mjtGeom.mjGEOM_HFIELD, hfieldname="terrain",
+                                         pos=[x0 + length / 2, 0.0, -HFIELD_Z_RANGE / 2], material="floor")
     ground.contype, ground.conaffinity = GROUND_GROUP
     ground.friction = [friction, 0.005, 0.0001]
     ground.solref = list(solref)
@@ -112,12 +131,23 @@ def build_spec(body_model: BodyModel, timestep: float = 0.001, friction: float =
             # Keep the capsule clear of the joint ends so knee contact means a real fall.
             _geom(mb, f"{b.name}_geom", mujoco.mjtGeom.mjGEOM_CAPSULE, [r], rgba,
                   fromto=[0, 0, -0.02, 0, 0, -b.length + 0.02])
-    for name, (body, (x, z)) in body_model.contact_points.items():
+    for k, (name, (body, (x, z))) in enumerate(body_model.contact_points.items()):
         g = mj_bodies[body].add_geom(name=name, type=mujoco.mjtGeom.mjGEOM_SPHERE,
                                      size=[CONTACT_RADIUS, 0, 0], pos=[x, 0.0, z], rgba=[0.2, 0.2, 0.2, 1])
-        g.contype, g.conaffinity = BODY_GROUP
+        g.contype, g.conaffinity = BODY_GROUP if terrain_grid is None else (TILE_BIT << k, 0)
         g.mass = 0.0
         g.condim = 3
+        if terrain_grid is not None:
+            # Foot point k touches the terrain through its own tile: a mocap box whose top face is the
+            # terrain's tangent plane under the point (moved by WalkerSim before every physics step).
+            # One contact per point, exactly like the plane; a height field's per-triangle duplicate
+            # contacts made the ground N× stiffer (measured: 10–15 % slower gait on a flat field).
+            tile = spec.worldbody.add_body(name=f"tile_{name}", mocap=True, pos=[0, 0, -1.0])
+            t = tile.add_geom(name=f"tile_{name}", type=mujoco.mjtGeom.mjGEOM_BOX,
+                              size=[TILE_HALF_LENGTH, HFIELD_HALF_WIDTH, TILE_HALF_THICKNESS], rgba=[0, 0, 0, 0])
+            t.contype, t.conaffinity = 0, TILE_BIT << k
+            t.friction = [friction, 0.005, 0.0001]
+            t.solref = list(solref)
     sb, (sx, sz) = body_model.socket
     mj_bodies[sb].add_site(name="socket", pos=[sx, 0.0, sz], size=[0.02, 0, 0])
     for name in ("l_foot", "p_foot"):

@@ -1,0 +1,112 @@
+"""Terrain, surfaces, subjects and sensors: validated kwargs, reproducible draws, terrain-aware walking."""
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import prosthenv  # noqa: F401  (registers the env ids)
+from prosthenv.baselines import make_policy
+from prosthenv.evaluate import run_episode
+from prosthenv.terrain import TERRAIN_DEFAULTS, make_terrain, parse_terrain
+
+
+def _rollout(env, steps=150, seed=3):
+    obs, info = env.reset(seed=seed)
+    pol = make_policy("pd", env)
+    traj = [obs]
+    for _ in range(steps):
+        obs, *_ = env.step(pol.predict(obs)[0])
+        traj.append(obs)
+    return np.array(traj), info
+
+
+@pytest.mark.parametrize("bad, match", [
+    ("lava", "unknown terrain type"), ({"type": "slope", "angle": 3}, "unknown keys"),
+    ({"type": "stairs", "rise_m": 0.5}, "rise_m"), ({"angle_deg": 3}, "dict with 'type'"),
+])
+def test_bad_terrain_is_a_clear_error(bad, match):
+    with pytest.raises(ValueError, match=match):
+        gym.make("prosthenv/TransfemoralWalk-v0", terrain=bad)
+
+
+def test_bad_surface_sensor_subject_are_clear_errors():
+    for kw, match in (({"surface": "ice"}, "unknown surface material"), ({"surface": {"mu": 1}}, "unknown surface keys"),
+                      ({"sensors": {"gps": {}}}, "unknown sensor group"), ({"sensors": "noisy"}, "sensors must be"),
+                      ({"subject": "S9"}, "unknown subject")):
+        with pytest.raises(ValueError, match=match):
+            gym.make("prosthenv/TransfemoralWalk-v0", **kw)
+
+
+def test_profiles_have_the_asked_shape():
+    rng = np.random.default_rng(0)
+    slope = make_terrain(parse_terrain({"type": "slope", "angle_deg": -8}), 40.0, rng)
+    assert slope.height(2.0) == 0.0  # flat start patch
+    assert slope.height(20.0) - slope.height(10.0) == pytest.approx(10 * np.tan(np.radians(-8)), rel=1e-6)
+    assert slope.mode(10.0) == "ramp_down"
+    stairs = make_terrain(parse_terrain({"type": "stairs", "rise_m": 0.15, "direction": "up"}), 40.0, rng)
+    steps = np.diff(stairs.heights)
+    assert np.allclose(steps[np.abs(steps) > 1e-9], 0.15) and stairs.mode(5.0) == "stairs_up"
+    heid = make_terrain(parse_terrain("heidarzadeh"), 40.0, rng, x0=0.0)
+    x = np.linspace(5.0, 30.0, 7)
+    assert np.max(np.abs(heid.heights)) == pytest.approx(0.04, abs=1e-3)
+    assert np.allclose(heid.height(x), 0.04 * np.sin(2 * (x - 3.0)), atol=1e-3)  # y = 0.04 sin(2x) after the patch
+    assert set(TERRAIN_DEFAULTS) >= {"flat", "slope", "stairs", "rough", "mixed"}
+
+
+def test_same_seed_same_world_and_trajectory_different_seed_differs():
+    kw = {"terrain": "mixed", "subject": "random", "sensors": "realistic"}
+    a, ia = _rollout(gym.make("prosthenv/TransfemoralWalk-v0", **kw))
+    b, ib = _rollout(gym.make("prosthenv/TransfemoralWalk-v0", **kw))
+    assert np.array_equal(a, b) and ia["subject"] == ib["subject"] and ia["terrain"] == ib["terrain"]
+    env = gym.make("prosthenv/TransfemoralWalk-v0", **kw)
+    h3 = (env.reset(seed=3), env.unwrapped.terrain.heights.copy(), env.unwrapped.subject)
+    h4 = (env.reset(seed=4), env.unwrapped.terrain.heights.copy(), env.unwrapped.subject)
+    assert not np.array_equal(h3[1], h4[1]) and h3[2] != h4[2]
+
+
+def test_realistic_sensors_are_noisy_delayed_and_ideal_is_exact():
+    ideal = gym.make("prosthenv/TransfemoralWalk-v0")
+    real = gym.make("prosthenv/TransfemoralWalkRealistic-v0")
+    assert real.unwrapped.dt == pytest.approx(0.006)
+    o_i, _ = ideal.reset(seed=0)
+    u = ideal.unwrapped
+    true_insole = u.sim.foot_load(u._contacts, "p")
+    assert np.allclose(o_i[11:13], true_insole, atol=1e-3)
+    o_r, _ = real.reset(seed=0)
+    assert not np.allclose(o_r[8:13], o_i[8:13], atol=1e-3)  # biased load cell / insole
+
+
+@pytest.mark.parametrize("env_id", ["prosthenv/TransfemoralWalkRealistic-v0", "prosthenv/TransfemoralWalkMixed-v0"])
+def test_preset_ids_pass_check_env(env_id):
+    from gymnasium.utils.env_checker import check_env
+
+    check_env(gym.make(env_id).unwrapped, skip_render_check=True)
+
+
+def test_pd_mode_needs_intent_and_terrain_info_is_reported():
+    with pytest.raises(ValueError, match="obs_mode='intent'"):
+        make_policy("pd-mode", gym.make("prosthenv/TransfemoralWalk-v0"))
+    env = gym.make("prosthenv/TransfemoralWalk-v0", terrain={"type": "slope", "angle_deg": 8}, obs_mode="intent",
+                   max_strides=6)
+    rec = run_episode(env, make_policy("pd-mode", env), seed=0)
+    assert rec["strides"] >= 2  # walks off the start patch onto the ramp
+    _, info = env.reset(seed=0)
+    assert info["terrain"]["type"] == "slope" and info["mode"] == "level" and "surface" in info
+
+
+def test_walks_on_rough_ground_and_every_surface():
+    """pd walks 8 strides on ±2 cm rough ground and on each named surface (seed 0)."""
+    for kw in ({"terrain": {"type": "rough", "amplitude_m": 0.02}}, {"surface": "grass"}, {"surface": "sidewalk"},
+               {"surface": "track"}):
+        env = gym.make("prosthenv/TransfemoralWalk-v0", max_strides=8, **kw)
+        rec = run_episode(env, make_policy("pd", env), seed=0)
+        assert not rec["fell"] and rec["strides"] == 8, kw
+
+
+def test_controller_model_mismatch_is_explicit():
+    env = gym.make("prosthenv/TransfemoralWalk-v0", subject={"height": 1.70, "mass": 91.0, "sex": "female"},
+                   controller_subject="S1")
+    u = env.unwrapped
+    assert u.controller_subject.mass == 66.0 and u.subject.mass == 91.0
+    pol = make_policy("idclfqp-sensor", env)
+    assert pol.bw == pytest.approx(66.0 * 9.81, rel=1e-3)
