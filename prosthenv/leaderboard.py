@@ -24,11 +24,21 @@ FLAT_CONDITIONS = {
     "flat-S1": {"env_id": "prosthenv/TransfemoralWalk-v0", "env_kwargs": {"subject": "S1"}},
     "flat-S2": {"env_id": "prosthenv/TransfemoralWalk-v0", "env_kwargs": {"subject": "S2"}},
 }
+_E = "prosthenv/TransfemoralWalk-v0"
+TERRAIN_CONDITIONS = {
+    "rough2cm-S1": {"env_id": _E, "env_kwargs": {"subject": "S1", "terrain": {"type": "rough", "amplitude_m": 0.02}}},
+    "slope-3deg-S1": {"env_id": _E, "env_kwargs": {"subject": "S1", "terrain": {"type": "slope", "angle_deg": -3}}},
+    "slope+3deg-S1": {"env_id": _E, "env_kwargs": {"subject": "S1", "terrain": {"type": "slope", "angle_deg": 3}}},
+    "grass-S1": {"env_id": _E, "env_kwargs": {"subject": "S1", "surface": "grass"}},
+    "sidewalk-S1": {"env_id": _E, "env_kwargs": {"subject": "S1", "surface": "sidewalk"}},
+}
 SUITES: dict[str, dict[str, Any]] = {
     "quick": {"version": 2, "episodes": 3, "seed": 0, "strides": 20, "conditions": FLAT_CONDITIONS,
               "description": "flat ground, S1 and S2, 3 episodes of at most 20 strides (about a minute on 2 cores)"},
     "full": {"version": 2, "episodes": 5, "seed": 0, "strides": 100, "conditions": FLAT_CONDITIONS,
              "description": "flat ground, S1 and S2, 5 episodes of at most 100 strides (the reference leaderboard)"},
+    "terrain": {"version": 1, "stem": "leaderboard_terrain", "episodes": 3, "seed": 0, "strides": 20, "conditions": TERRAIN_CONDITIONS,
+                "description": "S1 on ±2 cm rough ground, ±3° ramps, grass and sidewalk; 3 episodes of at most 20 strides"},
 }
 """Suites as data. Bump ``version`` whenever a suite's content changes (old runs are then redone)."""
 
@@ -141,11 +151,12 @@ def write_tables(suite_name: str, policies: list[str], out: str) -> dict:
                          "run": os.path.relpath(path, out)})
         rows.sort(key=lambda r: _score(r))
         board["conditions"][condition] = rows
-    with open(os.path.join(out, "leaderboard.json"), "w") as f:
+    stem = suite.get("stem", "leaderboard")  # suites sharing an output folder keep their own tables
+    with open(os.path.join(out, f"{stem}.json"), "w") as f:
         json.dump(board, f, indent=2)
-    with open(os.path.join(out, "leaderboard.md"), "w") as f:
+    with open(os.path.join(out, f"{stem}.md"), "w") as f:
         f.write(markdown(board))
-    write_report(board, docs, out)
+    write_report(board, docs, out, stem)
     return board
 
 
@@ -187,5 +198,6 @@ def main_cli(suite: str, policies: list[str] | None, out: str, workers: int) -> 
     except KeyboardInterrupt:
         print("interrupted: finished runs are kept; rerun the same command to resume", file=sys.stderr)
         return 130
-    print(f"wrote {os.path.join(out, 'leaderboard.md')}, leaderboard.json, leaderboard.html and plots/")
+    stem = SUITES[suite].get("stem", "leaderboard")
+    print(f"wrote {os.path.join(out, stem)}.md, .json, .html and plots/")
     return 0

@@ -6,8 +6,9 @@ Built from the run files of a suite only (no simulation), by :func:`write_report
 * ``plots/<condition>_tracking.png`` — knee and ankle angle over the gait cycle, mean ± sd over all
   strides, against the reference (format of the thesis's Fig. 9.4), one row per policy;
 * ``plots/<condition>_phase.png`` — phase portraits (angle vs. angular velocity, mean over strides);
-* ``plots/rmse.png`` — knee / ankle RMSE per policy and condition, with 95 % confidence intervals;
-* ``plots/fall_rate.png`` — fall rate per policy and condition, with Wilson 95 % intervals.
+* ``plots/<stem>_rmse.png`` — knee / ankle RMSE per policy and condition, with 95 % confidence intervals;
+* ``plots/<stem>_fall_rate.png`` — fall rate per policy and condition, with Wilson 95 % intervals
+  (``stem``: ``leaderboard``, or the suite's own, e.g. ``leaderboard_terrain``).
 """
 
 from __future__ import annotations
@@ -136,17 +137,17 @@ def _bars(board: dict, path: str, panels: list[tuple[str, str, str]], title: str
     plt.close(fig)
 
 
-def write_report(board: dict, docs: dict[str, dict[str, dict]], out: str) -> str:
-    """Write the PNGs and ``leaderboard.html``; ``docs[condition][policy]`` are the run documents."""
+def write_report(board: dict, docs: dict[str, dict[str, dict]], out: str, stem: str = "leaderboard") -> str:
+    """Write the PNGs and ``<stem>.html``; ``docs[condition][policy]`` are the run documents."""
     plots = os.path.join(out, "plots")
     os.makedirs(plots, exist_ok=True)
     images: list[tuple[str, str]] = []
-    _bars(board, os.path.join(plots, "rmse.png"),
+    _bars(board, os.path.join(plots, f"{stem}_rmse.png"),
           [("rmse_knee", "knee_all", "knee RMSE (rad)"), ("rmse_ankle", "ankle_all", "ankle RMSE (rad)")],
           "Tracking RMSE (all phases) with 95 % CI over seeds")
-    _bars(board, os.path.join(plots, "fall_rate.png"), [("fall_rate", "fall_rate", "fall rate")],
+    _bars(board, os.path.join(plots, f"{stem}_fall_rate.png"), [("fall_rate", "fall_rate", "fall rate")],
           "Fall rate per condition with Wilson 95 % interval")
-    images += [("RMSE per condition", "plots/rmse.png"), ("Fall rate per condition", "plots/fall_rate.png")]
+    images += [("RMSE per condition", f"plots/{stem}_rmse.png"), ("Fall rate per condition", f"plots/{stem}_fall_rate.png")]
     for cond, by_policy in docs.items():
         ranked = {r["policy"]: by_policy[r["policy"]] for r in board["conditions"].get(cond, []) if r["policy"] in by_policy}
         tracking_plot(cond, ranked, os.path.join(plots, f"{cond}_tracking.png"))
@@ -154,7 +155,7 @@ def write_report(board: dict, docs: dict[str, dict[str, dict]], out: str) -> str
         images += [(f"{cond}: tracking over the gait cycle", f"plots/{cond}_tracking.png"),
                    (f"{cond}: phase portraits", f"plots/{cond}_phase.png")]
     images = [(t, p) for t, p in images if os.path.exists(os.path.join(out, p))]
-    path = os.path.join(out, "leaderboard.html")
+    path = os.path.join(out, f"{stem}.html")
     with open(path, "w") as f:
         f.write(html_page(board, images))
     return path

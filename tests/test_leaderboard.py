@@ -28,7 +28,7 @@ def test_second_run_recomputes_nothing_and_tables_rank(tiny_suite, tmp_path):
     import re
 
     images = re.findall(r'<img src="([^"]+)"', page)
-    assert "plots/rmse.png" in images and "plots/flat-S1_tracking.png" in images
+    assert "plots/leaderboard_rmse.png" in images and "plots/flat-S1_tracking.png" in images
     assert all((tmp_path / src).stat().st_size > 1000 for src in images)  # every embedded plot exists
     ci = run["summary"]["ci95"]
     assert ci["fall_rate"][0] <= run["summary"]["fall_rate"] <= ci["fall_rate"][1]

@@ -54,10 +54,23 @@ torques), ``dt`` (control period, s).
 human motor control is slower than a device's control loop; must divide ``control_hz``),
 ``physics_hz`` (1000), ``obs_mode`` ("prosthesis"|"full"), ``reward_weights`` (dict),
 ``init_noise`` (0.02: uniform initial-state perturbation scale), ``render_mode`` ("rgb_array"),
-``width``/``height`` of renders.
+``width``/``height`` of renders,
+``terrain`` (name or dict, :mod:`prosthenv.terrain`: flat, slope, stairs, rough, heidarzadeh, mixed),
+``surface`` (rubber_floor, track, grass, sidewalk or a dict of overrides), ``subject="random"``
+(drawn at every reset, :data:`prosthenv.params.RANDOM_SUBJECT_RANGES`), ``controller_subject``
+(the subject the device's model-based controllers are built for — model mismatch; default: the
+simulated one), ``sensors`` ("ideal" | "realistic" | dict, :mod:`prosthenv.sensors`),
+``obs_mode="intent"`` (appends the terrain mode one-hot, ground angle and stair rise).
+
+Terrain: the observation's reference fields stay the *level* reference (a device without intent
+recognition); ``info["desired"]`` — the RMSE target — is the terrain-appropriate reference
+(:mod:`prosthenv.adaptation`), and ``info`` carries ``mode``, ``ground_angle``, ``terrain`` (id and
+parameters), ``surface`` and ``subject``. Draw order at reset (all from ``np_random``): subject,
+terrain, initial state, sensor biases.
 
 ## Version history
-* v0: first release (flat ground).
+* v0: first release (flat ground); terrain/surface/subject/sensor kwargs added with defaults that
+  leave the flat-ground trajectories bitwise unchanged.
 """
 
 from __future__ import annotations
