@@ -65,7 +65,7 @@ simulated one), ``sensors`` ("ideal" | "realistic" | dict, :mod:`prosthenv.senso
 Terrain: the observation's reference fields stay the *level* reference (a device without intent
 recognition); ``info["desired"]`` — the RMSE target — is the terrain-appropriate reference
 (:mod:`prosthenv.adaptation`), and ``info`` carries ``mode``, ``ground_angle``, ``terrain`` (id and
-parameters), ``surface`` and ``subject``. Draw order at reset (all from ``np_random``): subject,
+parameters), ``surface`` and ``subject`` (the last three in the reset info). Draw order at reset (all from ``np_random``): subject,
 terrain, initial state, sensor biases.
 
 ## Version history
@@ -155,6 +155,7 @@ class TransfemoralWalkEnv(gym.Env):
         self.render_mode = render_mode
         self._width, self._height = width, height
         self._terrain_dirty = False
+        self._true_sensors = np.zeros(N_SENSOR)
         self._last_action = np.zeros(2)
         self._contacts = None
         self._i_desired = [index("knee_desired"), index("ankle_desired")]
@@ -230,7 +231,12 @@ class TransfemoralWalkEnv(gym.Env):
         self._update_context()
         self._measure()
         obs = self._observation()
-        return obs, self._info(fall=False, terms={k: 0.0 for k in ("track", "alive", "effort")})
+        info = self._info(fall=False, terms={k: 0.0 for k in ("track", "alive", "effort")})
+        # The episode's world (reset info only): terrain id + parameters, surface, subject.
+        info.update(terrain=self.terrain.info(), surface=dict(self.surface),
+                    subject={"name": self.subject.name, "height": self.subject.height, "mass": self.subject.mass,
+                             "sex": self.subject.sex})
+        return obs, info
 
     def step(self, action):
         a = np.asarray(action, dtype=np.float64).reshape(-1)
@@ -284,8 +290,11 @@ class TransfemoralWalkEnv(gym.Env):
     def _update_context(self) -> None:
         """Terrain mode, perceived ground angle (low-passed) and stair rise ahead of the hip — what the
         human sees (it adapts its gait) and what the terrain-appropriate reference is built from."""
-        x = float(self.sim.qpos[0]) if np.isfinite(self.sim.qpos[0]) else 0.0
         t = self.terrain
+        if t.flat:
+            self.mode, self._rise = "level", 0.0
+            return
+        x = float(self.sim.qpos[0]) if np.isfinite(self.sim.qpos[0]) else 0.0
         self.mode = t.mode(x)
         target = math.atan(t.slope(x + 0.3, 1.0)) if self.mode in ("ramp_up", "ramp_down") else 0.0
         self._alpha += min(self.dt / ALPHA_TAU, 1.0) * (target - self._alpha)
@@ -297,7 +306,9 @@ class TransfemoralWalkEnv(gym.Env):
         sim = self.sim
         q, v = sim.qpos, sim.qvel
         fz, my = sim.foot_load(self._contacts, "p")
-        true = np.array([q[7], q[8], v[7], v[8], *sim.socket_imu(), *sim.socket_wrench(), fz, my])
+        true = self._true_sensors
+        true[0:2], true[2:4] = q[7:9], v[7:9]
+        true[4:8], true[8:11], true[11], true[12] = sim.socket_imu(), sim.socket_wrench(), fz, my
         self._sensed = self.sensors(true, self.np_random)
 
     def _observation(self) -> np.ndarray:
@@ -308,13 +319,18 @@ class TransfemoralWalkEnv(gym.Env):
         s_dot = max(float(v[0]), 0.0) / ref.hip(s)[2]
         # The observation carries the *level* reference (a device without intent recognition); the
         # RMSE target is the terrain-appropriate one (level + adaptation offsets, prosthenv.adaptation).
-        self._desired = r[1:3] + offsets(self.mode, self._alpha, self._rise, s)[1:]
-        obs = [*self._sensed, s, float(ph.domain == STANCE), r[1], r[2], r[4] * s_dot, r[5] * s_dot]
+        self._desired = r[1:3].copy()
+        if self.mode != "level" or self._alpha != 0.0:
+            self._desired += offsets(self.mode, self._alpha, self._rise, s)[1:]
+        obs = np.empty(self.observation_space.shape[0], dtype=np.float32)
+        obs[:N_SENSOR] = self._sensed
+        obs[N_SENSOR:N_SENSOR + 6] = (s, float(ph.domain == STANCE), r[1], r[2], r[4] * s_dot, r[5] * s_dot)
         if self.obs_mode == "full":
-            obs += [*q[1:], *v, *self._contacts.active.astype(float), self.human.phase % 1.0, *self._tau_h]
+            obs[19:] = np.concatenate([q[1:], v, self._contacts.active.astype(float), [self.human.phase % 1.0],
+                                       self._tau_h])
         elif self.obs_mode == "intent":
-            obs += [float(self.mode == m) for m in MODES] + [self._alpha, self._rise]
-        return np.asarray(obs, dtype=np.float32)
+            obs[19:] = [float(self.mode == m) for m in MODES] + [self._alpha, self._rise]
+        return obs
 
     def _info(self, fall: bool, terms: dict[str, float]) -> dict[str, Any]:
         sim, ph = self.sim, self.phase
@@ -329,9 +345,7 @@ class TransfemoralWalkEnv(gym.Env):
             "distance": float(sim.qpos[0]) - self._x0, "grf_z": grf, "weight": sim.weight,
             "human_phase": float(self.human.phase % 1.0), "event": ph.event,
             "qp_failures": self.human.qp_failures, "dt": self.dt, "mode": self.mode,
-            "ground_angle": self._alpha, "terrain": self.terrain.info(), "surface": dict(self.surface),
-            "subject": {"name": self.subject.name, "height": self.subject.height, "mass": self.subject.mass,
-                        "sex": self.subject.sex},
+            "ground_angle": self._alpha,
         }
 
     def render(self):
