@@ -128,6 +128,11 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
 
 
 def main(argv: list[str] | None = None) -> int:
+    import signal
+
+    # Ctrl-C / SIGINT always interrupts (also when started from a script or in the background, where
+    # the shell starts processes with SIGINT ignored); the leaderboard keeps its finished runs.
+    signal.signal(signal.SIGINT, signal.default_int_handler)
     parser = argparse.ArgumentParser(prog="prosthenv", description="Prosthesis-control benchmark.")
     sub = parser.add_subparsers(dest="command", required=True)
     p = sub.add_parser("evaluate", help="run seeded episodes of a policy and write one JSON document")

@@ -31,6 +31,13 @@ def _plt():
     return plt
 
 
+def display_name(policy: str) -> str:
+    """Short label: ``sb3:results/agents/ppo_x/model.zip`` → ``sb3:ppo_x``."""
+    if policy.startswith("sb3:"):
+        return "sb3:" + os.path.basename(os.path.dirname(os.path.abspath(policy[4:])))
+    return policy
+
+
 def _arr(values: list) -> np.ndarray:
     return np.array([np.nan if v is None else v for v in values], dtype=float)
 
@@ -58,7 +65,7 @@ def tracking_plot(condition: str, docs: dict[str, dict], path: str) -> None:
             ax.fill_between(x, m - sd, m + sd, color="C0", alpha=0.3, lw=0)
             ax.plot(x, m, color="C0", lw=1.5, label="mean ± sd")
             rmse = s.get(f"rmse_{joint}")
-            ax.set_title(f"{name} — {joint}" + (f" (RMSE {rmse:.3f} rad)" if rmse is not None else ""), fontsize=9)
+            ax.set_title(f"{display_name(name)} — {joint}" + (f" (RMSE {rmse:.3f} rad)" if rmse is not None else ""), fontsize=9)
             ax.set_ylabel("deg", fontsize=8)
             ax.tick_params(labelsize=7)
             ax.grid(alpha=0.3)
@@ -66,7 +73,7 @@ def tracking_plot(condition: str, docs: dict[str, dict], path: str) -> None:
         ax.set_xlabel("prosthesis gait cycle (%)", fontsize=8)
     axes[0, 0].legend(fontsize=7, loc="upper left")
     fig.suptitle(f"{condition}: tracking over the gait cycle (0 % = prosthesis heel strike)", fontsize=10)
-    fig.tight_layout()
+    fig.tight_layout(rect=(0, 0, 1, 1 - 0.5 / fig.get_figheight()))
     fig.savefig(path, dpi=90)
     plt.close(fig)
 
@@ -91,7 +98,7 @@ def phase_plot(condition: str, docs: dict[str, dict], path: str) -> None:
                 r = _arr(g[f"{joint}_ref_mean"])
                 dr = np.gradient(np.concatenate([r[-1:], r, r[:1]]), 1.0 / g["bins"])[1:-1] / stride_time
                 ax.plot(np.append(r, r[0]), np.append(dr, dr[0]), color=color, ls="--", lw=0.9, alpha=0.7)
-        ax.set_title(name, fontsize=9)
+        ax.set_title(display_name(name), fontsize=9)
         ax.set_xlabel("angle (rad)", fontsize=8)
         ax.set_ylabel("velocity (rad/s)", fontsize=8)
         ax.tick_params(labelsize=7)
@@ -100,7 +107,7 @@ def phase_plot(condition: str, docs: dict[str, dict], path: str) -> None:
         axes[k // cols, k % cols].axis("off")
     axes[0, 0].legend(fontsize=7)
     fig.suptitle(f"{condition}: phase portraits, mean stride (solid) and reference (dashed)", fontsize=10)
-    fig.tight_layout()
+    fig.tight_layout(rect=(0, 0, 1, 1 - 0.4 / fig.get_figheight()))
     fig.savefig(path, dpi=90)
     plt.close(fig)
 
@@ -112,7 +119,7 @@ def _bars(board: dict, path: str, panels: list[tuple[str, str, str]], title: str
     if not policies:
         return
     fig, axes = plt.subplots(len(panels), 1, figsize=(max(8, 0.75 * len(policies) * len(conditions) / 2 + 3),
-                                                       3.2 * len(panels)), squeeze=False)
+                                                       3.2 * len(panels) + 1.2), squeeze=False)
     width = 0.8 / max(len(conditions), 1)
     x = np.arange(len(policies))
     for ax, (key, ci_key, label) in zip(axes[:, 0], panels):
@@ -127,7 +134,7 @@ def _bars(board: dict, path: str, panels: list[tuple[str, str, str]], title: str
             ax.bar(x + (j - (len(conditions) - 1) / 2) * width, vals, width, yerr=[lo, hi], capsize=2,
                    label=cond, color=f"C{j}", error_kw={"lw": 0.8})
         ax.set_xticks(x)
-        ax.set_xticklabels(policies, rotation=35, ha="right", fontsize=8)
+        ax.set_xticklabels([display_name(p) for p in policies], rotation=35, ha="right", fontsize=8)
         ax.set_ylabel(label, fontsize=9)
         ax.grid(axis="y", alpha=0.3)
         ax.legend(fontsize=8)
@@ -194,7 +201,7 @@ def html_page(board: dict, images: list[tuple[str, str]]) -> str:
     for cond, rows in board["conditions"].items():
         parts.append(f'<h2 id="{e(cond)}">{e(cond)}</h2><table><tr>' + "".join(f"<th>{c}</th>" for c in COLUMNS) + "</tr>")
         for k, r in enumerate(rows, 1):
-            cells = [str(k), e(r["policy"]), f"{r['fall_rate']:.2f}{_ci(r, 'fall_rate', 2)}", f"{r['strides_mean']:.1f}",
+            cells = [str(k), f'<span title="{e(r["policy"])}">{e(display_name(r["policy"]))}</span>', f"{r['fall_rate']:.2f}{_ci(r, 'fall_rate', 2)}", f"{r['strides_mean']:.1f}",
                      f"{_fmt(r['rmse_knee'])}{_ci(r, 'knee_all')}", f"{_fmt(r['rmse_ankle'])}{_ci(r, 'ankle_all')}",
                      f"{_fmt(r['rmse_knee_stance'])} / {_fmt(r['rmse_knee_swing'])}",
                      f"{_fmt(r['rmse_ankle_stance'])} / {_fmt(r['rmse_ankle_swing'])}",

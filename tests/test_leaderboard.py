@@ -24,7 +24,7 @@ def test_second_run_recomputes_nothing_and_tables_rank(tiny_suite, tmp_path):
     assert run["suite"] == {"name": "tiny", "version": 7, "condition": "flat-S1"} and "versions" in run
     assert (tmp_path / "leaderboard.md").read_text().count("`pd`") == 1
     page = (tmp_path / "leaderboard.html").read_text()
-    assert page.count('<td class="p">pd</td>') == 1 and page.count('<td class="p">passive</td>') == 1
+    assert page.count('<span title="pd">pd</span>') == 1 and page.count('<span title="passive">passive</span>') == 1
     import re
 
     images = re.findall(r'<img src="([^"]+)"', page)
