@@ -61,6 +61,16 @@ def offsets(mode: str, alpha: float = 0.0, rise: float = 0.0, s: float = 0.0) ->
     return np.zeros(3)
 
 
+def trunk_lean(mode: str, alpha: float = 0.0) -> float:
+    """Extra forward trunk lean [rad] on a ramp: uphill the trunk leans forward by the ground angle,
+    downhill back by half of it (Leroux et al. 2002, Gait Posture 15: trunk flexion grows with the
+    incline and decreases on declines). Hip references change by the same amount (the thighs keep
+    their world orientation)."""
+    if mode in ("ramp_up", "ramp_down") or alpha != 0.0:
+        return alpha if alpha >= 0.0 else 0.5 * alpha
+    return 0.0
+
+
 def velocity_offsets(mode: str, alpha: float, rise: float, s: float, s_dot: float, ds: float = 1e-3) -> np.ndarray:
     """Time derivative of :func:`offsets` at constant terrain (central difference in s, × ṡ)."""
     return (offsets(mode, alpha, rise, s + ds) - offsets(mode, alpha, rise, s - ds)) / (2 * ds) * s_dot

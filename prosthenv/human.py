@@ -49,7 +49,7 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-from prosthenv.adaptation import offsets
+from prosthenv.adaptation import offsets, trunk_lean
 from prosthenv.params import CONTACT_RADIUS, human_torque_limits
 from prosthenv.qp import OSQP_INFTY, DenseQP
 from prosthenv.reference import GaitReference
@@ -280,15 +280,19 @@ class VirtualHuman:
         # terrain ahead (prosthenv.adaptation; zero on level ground).
         mode, alpha, rise = self.context
         q_ref = both[_I_Q] + boost
+        lean = ref.torso_lean
         if mode != "level" or alpha != 0.0:
+            beta = trunk_lean(mode, alpha)
+            lean = lean + beta
             q_ref = q_ref + np.concatenate([offsets(mode, alpha, rise, s + 0.5), offsets(mode, alpha, rise, s)[:1]])
+            q_ref[[0, 3]] += beta
         qd_ref = both[_I_DQ] * s_dot
         qdd_ref = both[_I_D2Q] * (s_dot * s_dot)
         T = self._tasks
         T.clear()
 
         # Trunk pitch (the torso is unactuated: only the hips and the feet reach it).
-        T.add_dof(2, cfg.torso_kp * (ref.torso_lean - q[2]) - cfg.torso_kd * v[2], cfg.w_torso)
+        T.add_dof(2, cfg.torso_kp * (lean - q[2]) - cfg.torso_kd * v[2], cfg.w_torso)
 
         # Support = touching *and* not in mid-swing: a swing foot that scuffs the ground is still
         # swung (its contact is treated as a disturbance, f = 0 in the QP), not adopted as stance.
@@ -327,7 +331,7 @@ class VirtualHuman:
             # Prosthetic toe clearance (only the residual hip and the stance leg can serve it) and the
             # swing thigh in the world frame: alpha = hip - pitch, shifted by foot placement.
             self._toe_task(T, jac, pts, 3, s + 0.5, self._swing_progress(s), s_dot, cfg.w_pros_toe)
-            alpha_ref = q_ref[3] - ref.torso_lean + fp
+            alpha_ref = q_ref[3] - lean + fp
             b = qdd_ref[3] + cfg.swing_kp * (alpha_ref - (q[6] - q[2])) + cfg.swing_kd * (qd_ref[3] - (v[6] - v[2]))
             T.add_dof(6, b, cfg.w_swing, minus=2)
 
