@@ -13,6 +13,7 @@ from typing import Callable
 
 import gymnasium as gym
 
+from prosthenv.baselines.adaptive import LAW_NAMES, AdaptiveConfig, AdaptivePolicy, make_adaptive
 from prosthenv.baselines.base import Policy
 from prosthenv.baselines.idclfqp import VARIANTS as IDCLFQP_VARIANTS
 from prosthenv.baselines.idclfqp import IDCLFQPConfig, IDCLFQPPolicy
@@ -20,6 +21,7 @@ from prosthenv.baselines.oracle import OraclePolicy
 from prosthenv.baselines.impedance import OSL_PUBLISHED, TUNED, ImpedanceFSMConfig, ImpedanceFSMPolicy
 from prosthenv.baselines.passive import PassivePolicy
 from prosthenv.baselines.pd import PDConfig, PDPolicy
+from prosthenv.baselines.variable_impedance import VariableImpedancePolicy
 
 _REGISTRY: dict[str, Callable[[gym.Env], Policy]] = {
     "passive": PassivePolicy,
@@ -31,6 +33,9 @@ _REGISTRY: dict[str, Callable[[gym.Env], Policy]] = {
 for _v in IDCLFQP_VARIANTS:  # one implementation, configured: idclfqp-nosensor, -forceest, -sensor, -ess
     _REGISTRY[f"idclfqp-{_v}"] = (lambda v: lambda env: IDCLFQPPolicy(env, IDCLFQPConfig(variant=v)))(_v)
 _REGISTRY["idclfqp-oracle"] = OraclePolicy  # full-order upper bound; needs obs_mode="full"
+for _law in LAW_NAMES:  # Azimi et al. 2019: adc, rsac, aic and the rsc / rpc baselines (one implementation)
+    _REGISTRY[_law] = make_adaptive(_law)
+_REGISTRY["vi"] = VariableImpedancePolicy
 
 
 #: Env kwargs a policy needs (a richer observation: privileged state, terrain intent); evaluate()
@@ -74,4 +79,4 @@ def make_policy(name: str, env: gym.Env) -> Policy:
     return _REGISTRY[name](env)
 
 
-__all__ = ["Policy", "IDCLFQPConfig", "IDCLFQPPolicy", "ImpedanceFSMConfig", "ImpedanceFSMPolicy", "PDConfig", "PDPolicy", "PassivePolicy", "make_policy", "list_policies", "register_policy"]
+__all__ = ["Policy", "AdaptiveConfig", "AdaptivePolicy", "VariableImpedancePolicy", "IDCLFQPConfig", "IDCLFQPPolicy", "ImpedanceFSMConfig", "ImpedanceFSMPolicy", "PDConfig", "PDPolicy", "PassivePolicy", "make_policy", "list_policies", "register_policy"]

@@ -53,6 +53,7 @@ import numpy as np
 import pinocchio as pin
 from scipy.linalg import solve_continuous_are
 
+from prosthenv.baselines.desired import DesiredJoints
 from prosthenv.envs.observation import index
 from prosthenv.model.pinocchio_model import dynamics_terms, prosthesis_model
 from prosthenv.params import GRAVITY
@@ -106,9 +107,7 @@ class OutputCLF:
     """Prosthesis outputs ``y = q_j − q_j^d(s)`` (knee, ankle), their RES-CLF terms and ``ν_pd`` — the
     part shared by the subsystem ID-CLF-QP and the full-order oracle.
 
-    Desired velocities are the observation's (as the device computes them); the phase rate for the
-    feed-forward acceleration ``ÿ_d = q_d''(s) ṡ²`` comes from the phase estimate's own increments
-    (low-passed; nominal ``1/T`` after a domain switch)."""
+    Desired joint trajectory from :class:`prosthenv.baselines.desired.DesiredJoints`."""
 
     F = np.block([[np.zeros((2, 2)), np.eye(2)], [np.zeros((2, 2)), np.zeros((2, 2))]])
 
@@ -118,24 +117,16 @@ class OutputCLF:
         self.rate = gamma / config.eps  # λ_min(Q) / (ε λ_max(P))
         self.kp = config.kp if config.kp is not None else 1.0 / config.eps**2
         self.kd = config.kd if config.kd is not None else 2.0 / config.eps
-        self._i = [index(n, mode) for n in ("phase", "knee_desired_velocity", "ankle_desired_velocity")]
-        self.reset()
+        self.desired = DesiredJoints(reference, dt, mode)
 
     def reset(self) -> None:
-        self._s_prev: float | None = None
-        self._s_dot = 1.0 / self.reference.stride_time
+        self.desired.reset()
 
     def __call__(self, o: np.ndarray, qj: np.ndarray, vj: np.ndarray) -> tuple[float, float, np.ndarray, np.ndarray, np.ndarray]:
         """``(V, L_F V, L_G V, ν_pd, ÿ_d)`` at the current observation and joint state."""
-        s = float(o[self._i[0]])
-        r = self.reference.leg_at(s)
-        ds = s - self._s_prev if self._s_prev is not None else -1.0
-        rate = ds / self.dt if 0.0 <= ds < 0.05 else 1.0 / self.reference.stride_time
-        self._s_dot += 0.2 * (rate - self._s_dot)
-        self._s_prev = s
-        y = qj - r[1:3]
-        yd = vj - np.array([o[self._i[1]], o[self._i[2]]])
-        ydd_d = r[7:9] * self._s_dot**2
+        qd, vd, ydd_d = self.desired(o)
+        y = qj - qd
+        yd = vj - vd
         eta = np.concatenate([y, yd])
         Pe = self.P_eps
         V = float(eta @ Pe @ eta)

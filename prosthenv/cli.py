@@ -86,7 +86,7 @@ def _policy_env_kwargs(args: argparse.Namespace) -> dict | None:
 def _cmd_render(args: argparse.Namespace) -> int:
     from prosthenv.render import record
 
-    kwargs = _policy_env_kwargs(args)
+    kwargs = _with_disturbance(args, _policy_env_kwargs(args))
     if kwargs is None:
         return 2
     if not args.out.endswith((".mp4", ".gif")):
@@ -102,15 +102,57 @@ def _cmd_render(args: argparse.Namespace) -> int:
     return 0
 
 
+def _with_disturbance(args: argparse.Namespace, kwargs: dict | None) -> dict | None:
+    """Merge ``--disturbance JSON`` into the env kwargs (validated; errors say what is allowed)."""
+    if kwargs is None or not getattr(args, "disturbance", ""):
+        return kwargs
+    from prosthenv.disturbance import DISTURBANCE_DEFAULTS, parse_disturbance
+
+    try:
+        d = json.loads(args.disturbance)
+        parse_disturbance(d)
+    except (json.JSONDecodeError, ValueError) as exc:
+        print(f"error: --disturbance must be a JSON object with keys from {sorted(DISTURBANCE_DEFAULTS)}, "
+              f"e.g. '{{\"push_x_n\": 40}}' ({exc})", file=sys.stderr)
+        return None
+    return {**kwargs, "disturbance": d}
+
+
+def _cmd_mdt(args: argparse.Namespace, kwargs: dict) -> int:
+    from prosthenv.disturbance import KINDS, mdt
+    from prosthenv.evaluate import write_json
+
+    kinds = sorted(KINDS) if args.mdt == "all" else [args.mdt]
+    if any(k not in KINDS for k in kinds):
+        print(f"error: --mdt must be one of {sorted(KINDS)} or all, got {args.mdt!r}", file=sys.stderr)
+        return 2
+    report = lambda msg: print("  " + msg, file=sys.stderr, flush=True)  # noqa: E731
+    docs = [mdt(args.policy, k, args.env, kwargs, args.strides, args.episodes, args.seed, progress=report) for k in kinds]
+    for d in docs:
+        unit = "m" if d["kind"] == "obstacle" else "N"
+        print(f"{args.policy} MDT {d['kind']}: {d['mdt']:g} {unit} ({len(d['trials'])} trials, "
+              f"{d['strides']} strides, seeds {d['seeds']})")
+    if args.out:
+        write_json({"policy": args.policy, "mdt": docs}, args.out)
+        print(f"wrote {args.out}")
+    return 0
+
+
 def _cmd_evaluate(args: argparse.Namespace) -> int:
     from prosthenv.evaluate import evaluate, write_json
 
-    kwargs = _policy_env_kwargs(args)
+    kwargs = _with_disturbance(args, _policy_env_kwargs(args))
     if kwargs is None:
         return 2
     if args.episodes < 1 or args.strides < 1:
         print("error: --episodes and --strides must be >= 1", file=sys.stderr)
         return 2
+    if args.mdt:
+        try:
+            return _cmd_mdt(args, kwargs)
+        except (TypeError, ValueError) as exc:
+            print(f"error: {exc}", file=sys.stderr)
+            return 2
     try:
         doc = evaluate(args.policy, args.env, kwargs, args.episodes, args.strides, args.seed, progress=True)
     except (TypeError, ValueError) as exc:
@@ -143,6 +185,10 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--strides", type=int, default=100, help="max strides per episode")
     p.add_argument("--seed", type=int, default=0, help="episode i is seeded seed + i")
     p.add_argument("--out", default="", help="output JSON file")
+    p.add_argument("--disturbance", default="", help="JSON object: pushes / obstacle of the Azimi et al. 2019 "
+                                                     "protocol, e.g. '{\"push_x_n\": 40}' (prosthenv.disturbance)")
+    p.add_argument("--mdt", default="", help="instead of one evaluation, search the maximum disturbance "
+                                             "tolerated without a fall: push_x, push_z, obstacle or all")
     p.set_defaults(func=_cmd_evaluate)
     p = sub.add_parser("leaderboard", help="run a benchmark suite over policies (parallel, resumable) and "
                                            "write OUT/leaderboard.md/.json and one JSON per run")
@@ -176,6 +222,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--width", type=int, default=640)
     p.add_argument("--height", type=int, default=480)
     p.add_argument("--out", default="walk.mp4", help="output .mp4 or .gif")
+    p.add_argument("--disturbance", default="", help="JSON object of disturbance settings (see evaluate)")
     p.set_defaults(func=_cmd_render)
     p = sub.add_parser("list", help="list environments, policies and suites")
     p.set_defaults(func=_cmd_list)

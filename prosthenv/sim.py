@@ -67,6 +67,11 @@ class WalkerSim:
             self.tile_geoms = np.array([gid(f"tile_{n}") for n in CONTACT_NAMES])
             self._is_ground[self.tile_geoms] = True
             self._tile_mocap = m.body_mocapid[m.geom_bodyid[self.tile_geoms]]
+        og = gid("obstacle")
+        self.obstacle_mocap = int(m.body_mocapid[m.geom_bodyid[og]]) if og >= 0 else -1
+        if og >= 0:
+            self._is_ground[og] = True
+            self.obstacle_half = m.geom_size[og, [0, 2]].copy()
         assert tuple(mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_ACTUATOR, i) for i in range(m.nu)) == ACTUATED_JOINTS
 
     # -- state ---------------------------------------------------------------------------------
@@ -129,6 +134,19 @@ class WalkerSim:
         """Ground contact properties: sliding friction and MuJoCo soft-contact (time constant, damping ratio)."""
         self.model.geom_friction[self.ground_geom, 0] = friction
         self.model.geom_solref[self.ground_geom] = (timeconst, dampratio)
+
+    def place_obstacle(self, x_front: float, ground: float, height: float) -> None:
+        """Put the obstacle box with its near (rear) face at ``x_front`` and its top ``height`` above
+        ``ground`` (the box is lowered into the floor for smaller heights)."""
+        hx, hz = self.obstacle_half
+        self.data.mocap_pos[self.obstacle_mocap] = (x_front + hx, 0.0, ground + height - hz)
+
+    def push(self, force_xz: tuple[float, float] | None) -> None:
+        """External force (x, z) [N] on the torso COM until changed (``None``: remove)."""
+        f = self.data.xfrc_applied[self.torso_body]
+        f[:] = 0.0
+        if force_xz is not None:
+            f[0], f[2] = force_xz
 
     # -- stepping ------------------------------------------------------------------------------
     def begin_step(self) -> None:

@@ -60,12 +60,14 @@ human motor control is slower than a device's control loop; must divide ``contro
 (drawn at every reset, :data:`prosthenv.params.RANDOM_SUBJECT_RANGES`), ``controller_subject``
 (the subject the device's model-based controllers are built for — model mismatch; default: the
 simulated one), ``sensors`` ("ideal" | "realistic" | dict, :mod:`prosthenv.sensors`),
-``obs_mode="intent"`` (appends the terrain mode one-hot, ground angle and stair rise).
+``obs_mode="intent"`` (appends the terrain mode one-hot, ground angle and stair rise),
+``disturbance`` (dict, :mod:`prosthenv.disturbance`: pushes on the torso at every prosthesis toe-off
+and an obstacle appearing at every prosthesis heel strike — Azimi et al. 2019's protocol).
 
 Terrain: the observation's reference fields stay the *level* reference (a device without intent
 recognition); ``info["desired"]`` — the RMSE target — is the terrain-appropriate reference
 (:mod:`prosthenv.adaptation`), and ``info`` carries ``mode``, ``ground_angle``, ``terrain`` (id and
-parameters), ``surface`` and ``subject`` (the last three in the reset info). Draw order at reset (all from ``np_random``): subject,
+parameters), ``surface``, ``subject`` and ``disturbance`` (the last four in the reset info). Draw order at reset (all from ``np_random``): subject,
 terrain, initial state, sensor biases.
 
 ## Version history
@@ -83,10 +85,11 @@ import mujoco
 import numpy as np
 
 from prosthenv.adaptation import offsets, velocity_offsets
+from prosthenv.disturbance import OBSTACLE_MAX_M, parse_disturbance
 from prosthenv.envs.observation import OBS_MODES, index
 from prosthenv.human import HumanConfig, VirtualHuman
 from prosthenv.initial import reference_state
-from prosthenv.params import Prosthesis, build_body, make_subject, random_subject
+from prosthenv.params import CONTACT_RADIUS, Prosthesis, build_body, make_subject, random_subject
 from prosthenv.sensors import N_SENSOR, SensorModel
 from prosthenv.terrain import MODES, make_terrain, parse_surface, parse_terrain
 from prosthenv.phase import STANCE, PhaseEstimator
@@ -112,7 +115,7 @@ class TransfemoralWalkEnv(gym.Env):
                  render_mode: str | None = None, width: int = 640, height: int = 480,
                  human_config: HumanConfig | None = None, terrain: str | dict | None = None,
                  surface: str | dict | None = None, sensors: str | dict | None = None,
-                 controller_subject: str | dict | None = None) -> None:
+                 controller_subject: str | dict | None = None, disturbance: dict | None = None) -> None:
         if obs_mode not in OBS_MODES:
             raise ValueError(f"unknown obs_mode {obs_mode!r}; allowed: {sorted(OBS_MODES)}")
         if render_mode not in (None, "rgb_array"):
@@ -134,6 +137,7 @@ class TransfemoralWalkEnv(gym.Env):
         self.reward_weights = weights
         self.terrain_params = parse_terrain(terrain)
         self.surface = parse_surface(surface)
+        self.disturbance = parse_disturbance(disturbance)
         self.random_subject = subject == "random"
         self._speed_arg, self._human_config, self._physics_hz = speed, human_config, physics_hz
         self.n_substeps = int(round(ratio))
@@ -177,8 +181,10 @@ class TransfemoralWalkEnv(gym.Env):
             grid = (-2.0, length, int(round(length / TERRAIN_DX)) + 1)
         self._terrain_grid = grid
         surf = self.surface
+        dist = self.disturbance
+        obstacle = (dist["obstacle_length_m"], OBSTACLE_MAX_M) if dist and dist["obstacle_m"] > 0 else None
         self.sim = WalkerSim(self.body_model, timestep=1.0 / self._physics_hz, friction=surf["friction"],
-                             solref=(surf["timeconst"], surf["dampratio"]), terrain_grid=grid)
+                             solref=(surf["timeconst"], surf["dampratio"]), terrain_grid=grid, obstacle=obstacle)
         self.human = VirtualHuman(self.sim, ref, self._human_config)
         self.phase = PhaseEstimator(ref.phase_at, ref.toe_off, self.sim.weight, dt=self.dt,
                                     heel_strike_cop_max=0.5 * self.body_model.geometry["toe_x"])
@@ -227,13 +233,18 @@ class TransfemoralWalkEnv(gym.Env):
         self._tau_h = np.zeros(4)
         self._x0 = float(q[0])
         self._contacts = self.sim.contacts()
+        self._p_down = bool(self._contacts.active[2:].any())  # prosthetic foot on the ground (true)
+        self._push_left = 0
+        self.sim.push(None)
+        if self.sim.obstacle_mocap >= 0:
+            self.sim.place_obstacle(-10.0, -1.0, 0.0)  # parked under the floor behind the start
         self.sensors.reset(rng)
         self._update_context()
         self._measure()
         obs = self._observation()
         info = self._info(fall=False, terms={k: 0.0 for k in ("track", "alive", "effort")})
         # The episode's world (reset info only): terrain id + parameters, surface, subject.
-        info.update(terrain=self.terrain.info(), surface=dict(self.surface),
+        info.update(terrain=self.terrain.info(), surface=dict(self.surface), disturbance=self.disturbance,
                     subject={"name": self.subject.name, "height": self.subject.height, "mass": self.subject.mass,
                              "sex": self.subject.sex})
         return obs, info
@@ -256,11 +267,17 @@ class TransfemoralWalkEnv(gym.Env):
             self._tau_h = self.human.torques(sim.contacts(forces=False))
         tau_h = self._tau_h
         self._step_count += 1
+        if self._push_left > 0:  # a disturbance push in progress (A19 protocol)
+            self._push_left -= 1
+            if self._push_left == 0:
+                sim.push(None)
         sim.finish_step(np.concatenate([tau_h, clipped]), self.n_substeps)
         self._last_action = clipped
         self._time += self.dt
 
         self._contacts = sim.contacts()
+        if self.disturbance is not None:
+            self._disturb()
         self._update_context()
         self._measure()
         self.phase.update(float(sim.qpos[0]), self._sensed[11], self._sensed[12])
@@ -286,6 +303,21 @@ class TransfemoralWalkEnv(gym.Env):
     def strides(self) -> int:
         """Completed prosthesis strides (heel strike to heel strike) this episode."""
         return max(self.phase.heel_strikes - 1, 0)
+
+    def _disturb(self) -> None:
+        """Pushes at true prosthesis toe-off, an obstacle at true prosthesis heel strike
+        (:mod:`prosthenv.disturbance`); acts from the next control step on."""
+        d, sim = self.disturbance, self.sim
+        down = bool(self._contacts.active[2:].any())
+        if down != self._p_down and self.strides >= d["start_stride"]:
+            if not down and (d["push_x_n"] or d["push_z_n"]):
+                sim.push((d["push_x_n"], d["push_z_n"]))
+                self._push_left = max(int(round(d["push_duration_s"] / self.dt)), 1)
+            elif down and d["obstacle_m"] > 0:
+                x = float(sim.contact_point_pos()[3, 0]) + CONTACT_RADIUS + d["obstacle_gap_m"]
+                ground = self.terrain.ground_max(x, x + d["obstacle_length_m"])
+                sim.place_obstacle(x, ground, d["obstacle_m"])
+        self._p_down = down
 
     def _update_context(self) -> None:
         """Terrain mode, perceived ground angle (low-passed) and stair rise ahead of the hip — what the

@@ -45,7 +45,8 @@ HFIELD_HALF_WIDTH = 0.5  # m, across the walkway (the walker is planar)
 
 def build_spec(body_model: BodyModel, timestep: float = 0.001, friction: float = 0.9,
                solref: tuple[float, float] = (0.03, 1.0),
-               terrain_grid: tuple[float, float, int] | None = None) -> mujoco.MjSpec:
+               terrain_grid: tuple[float, float, int] | None = None,
+               obstacle: tuple[float, float] | None = None) -> mujoco.MjSpec:
     """Return the ``MjSpec`` of the walker on flat ground.
 
     :param timestep: physics step [s] (1 kHz default).
@@ -59,6 +60,9 @@ def build_spec(body_model: BodyModel, timestep: float = 0.001, friction: float =
         ``terrain`` of ``ncol`` samples over ``[x0, x0 + length]`` (heights written at run time by
         :meth:`prosthenv.sim.WalkerSim.set_terrain`, so one compiled model serves every reset);
         ``None``: the flat ground plane.
+    :param obstacle: ``(length, height)`` [m] — add a box obstacle on a mocap body ``obstacle``, parked
+        below the floor, that the disturbance protocol moves onto the walkway
+        (:mod:`prosthenv.disturbance`); it counts as ground for the feet, a segment touching it is a fall.
     """
     spec = mujoco.MjSpec()
     spec.modelname = f"prosthenv_{body_model.subject.name}"
@@ -148,6 +152,15 @@ def build_spec(body_model: BodyModel, timestep: float = 0.001, friction: float =
             t.contype, t.conaffinity = 0, TILE_BIT << k
             t.friction = [friction, 0.005, 0.0001]
             t.solref = list(solref)
+    if obstacle is not None:
+        ob = spec.worldbody.add_body(name="obstacle", mocap=True, pos=[0, 0, -1.0])
+        g = ob.add_geom(name="obstacle", type=mujoco.mjtGeom.mjGEOM_BOX,
+                        size=[obstacle[0] / 2, HFIELD_HALF_WIDTH, obstacle[1] / 2], rgba=[0.75, 0.45, 0.15, 1])
+        # Collides with the segments (BODY_GROUP) and with every foot point (flat: BODY_GROUP; terrain:
+        # the tile bits), never with the ground or the tiles.
+        g.contype, g.conaffinity = 1, 2 | sum(TILE_BIT << k for k in range(4))
+        g.friction = [friction, 0.005, 0.0001]
+        g.solref = list(solref)
     sb, (sx, sz) = body_model.socket
     mj_bodies[sb].add_site(name="socket", pos=[sx, 0.0, sz], size=[0.02, 0, 0])
     for name in ("l_foot", "p_foot"):

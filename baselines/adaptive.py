@@ -1,0 +1,251 @@
+"""The model-based adaptive / robust controllers of Azimi et al. 2019 (IEEE TSMC, "A19") and their
+comparison baselines, on our transfemoral prosthesis — one implementation, configured by the law.
+
+Common definitions (A19 Sec. III; ``../shared/reference/heidarzadeh-2019-azimi-2019.md`` §2.4), on the
+prosthesis subsystem ``q_p = (x, z, pitch of the socket, knee, ankle)`` (:func:`prosthesis_model`):
+
+    e = q_p − q_d,   s = ė + Λ e,   v = q̇_d − Λ e               (A19 eq. 12)
+    Y(q, q̇, v, v̇) p = M v̇ + C(q, q̇) v + g                       (Slotine–Li regressor, Remark 2)
+
+Laws (on the knee row, as in A19, whose ankle is a PD made passive — ours is the `pd` baseline's ankle
+PD by default; ``ankle="law"`` applies the law to the ankle row too):
+
+* ``adc``  — ``u = Y p̂ − K_d s``,            ``dp̂/dt = −γ⁻¹ Yᵀ s``                     (eq. 13)
+* ``rsac`` — ``u = Y p̂ − K_d sat(s/φ)``,     ``dp̂/dt = −γ⁻¹ Yᵀ s_Δ``, ``s_Δ = s − φ sat(s/φ)`` (eqs. 20–22;
+  no adaptation inside the boundary layer)
+* ``aic``  — ``s_I = ė + 2Λe + Λ²∫e``, ``v_I = q̇_d − 2Λe − Λ²∫e``, ``u = Y(q, q̇, v_I, v̇_I) p̂ − K_d s_I``,
+  ``dp̂/dt = −γ⁻¹ Yᵀ s_I``                                                            (eqs. 31–33)
+* ``rsc``  — ``u = Y p₀ − K_d sat(s/φ)``, fixed best prior estimate p₀                (eq. 36)
+* ``rpc``  — ``u = Y (p₀ + δp) − K_d s`` with the robust passivity-based switching term of Spong
+  (1992), ``δp = −ρ Yᵀs / max(‖Yᵀs‖, ε)`` (eq. 38: A19 defers the law to its ref. [20]; the form is
+  our choice, see :class:`AdaptiveConfig`)
+
+The socket coordinates are driven by the human (A19 sets them to their desired values): their error is
+zero, ``v = q̇`` and ``v̇ = q̈`` there, with q̈ of the socket from the IMU (accelerometer + finite-
+differenced gyro; ``socket_accel=False`` takes it as 0, as H19's eq. 18 does). The socket's linear
+position and velocity do not enter (Galilean invariance) and are set to zero.
+
+Regressor: Pinocchio's joint-torque regressor ``Y_R(q, q̇, q̈)`` (``τ = Y_R π`` for the 10 inertial
+parameters per body) is linear in q̈ and quadratic in q̇; with Christoffel-symbol Coriolis terms
+``C(q, q̇)v = [b(q̇ + v) − b(q̇ − v)] / 4`` for ``b(w) = C(q, w) w`` (symmetry of the Christoffel symbols),
+so ``Y(q, q̇, v, v̇) = Y_R(q, 0, v̇) + [Y_R(q, q̇+v, 0) − Y_R(q, q̇−v, 0)] / 4`` (gravity sits in the first
+term only). The parameters are those of the shank and foot (the only bodies the knee and ankle rows
+see) plus the reflected motor inertias: 22 entries, of which the planar motion excites 10.
+
+Gains: A19 Table II (simulation column), per domain (stance / swing from the device's domain
+estimate), as the defaults in :data:`LAWS`; the initial estimate is deliberately off by
+``param_error`` (A19 starts with a 10 % error): ``p̂(0) = (1 + param_error) p`` of the controller's
+body model. The estimate history is logged every ``log_every`` steps (:attr:`param_log`).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+import pinocchio as pin
+
+from prosthenv.baselines.desired import DesiredJoints
+from prosthenv.baselines.pd import PDConfig
+from prosthenv.envs.observation import index
+from prosthenv.model.pinocchio_model import prosthesis_model
+from prosthenv.params import GRAVITY
+from prosthenv.reference import GaitReference
+
+NQ = 5
+POWERED = slice(3, 5)  # knee, ankle rows / columns of the subsystem
+
+
+@dataclass(frozen=True)
+class DomainGains:
+    """Per-domain gains (diagonal, the same for knee and ankle as in A19's ``λI``): ``lam`` Λ [1/s],
+    ``kd`` K_d [N·m·s/rad], ``gamma`` γ (adaptation gain is γ⁻¹; ``inf``: no adaptation), ``phi`` φ
+    boundary-layer width on s [rad/s] (0: none)."""
+
+    lam: float
+    kd: float
+    gamma: float = math.inf
+    phi: float = 0.0
+
+
+@dataclass(frozen=True)
+class AdaptiveConfig:
+    """One place for every number of the adaptive family (A19 Table II; our choices marked)."""
+
+    law: str
+    stance: DomainGains
+    swing: DomainGains
+    param_error: float = 0.10  # p̂(0) = (1 + err) p  (A19/H19: 10 % initial error)
+    socket_accel: bool = False  # feed the IMU's socket acceleration into v̇ (default False: 0, as H19 — the IMU-based estimate made swing tracking worse, measured)
+    rpc_rho: float = 0.10  # RPC: bound on ‖p̃‖ as a fraction of ‖p₀‖ (ours: the 10 % error)
+    rpc_eps: float = 1.0  # RPC: switching width of ‖Yᵀs‖ (ours; A19 prints an unplaceable "10000")
+    integral_limit: float = 0.05  # AIC: |∫e dt| clamp [rad·s] (ours; anti-windup)
+    accel_smoothing: float = 0.1  # low-pass of the socket acceleration estimate (ours)
+    log_every: int = 10  # control steps between logged estimates
+    ankle: str = "pd"  # "pd": the ankle is the `pd` baseline's PD (as A19's hardware); "law": the ankle too
+
+    def __post_init__(self) -> None:
+        if self.law not in LAW_NAMES:
+            raise ValueError(f"unknown adaptive law {self.law!r}; allowed: {LAW_NAMES}")
+        for name, g in (("stance", self.stance), ("swing", self.swing)):
+            if g.lam <= 0 or g.kd <= 0 or g.gamma <= 0 or g.phi < 0:
+                raise ValueError(f"{name} gains need lam > 0, kd > 0, gamma > 0, phi >= 0; got {g}")
+        if self.ankle not in ("pd", "law"):
+            raise ValueError(f"ankle must be 'pd' or 'law', got {self.ankle!r}")
+        if self.law in ("rsac", "rsc") and (self.stance.phi <= 0 or self.swing.phi <= 0):
+            raise ValueError(f"{self.law} needs a boundary layer phi > 0 in both domains")
+
+
+LAW_NAMES = ("adc", "rsac", "aic", "rsc", "rpc")
+
+STANCE_GAMMA = 1000.0
+"""Re-tuned stance γ of ADC / RSAC / AIC (Table II: 0.01 / 0.1 / 0.1; now equal to the published swing
+γ). With Table II's values the estimate diverged within 1–3 strides on S1 (‖p̂ − p‖/‖p‖ reached 10³–10⁴,
+then a fall): the stance knee row also carries the unmodelled ground reaction (A19's point-foot model
+with a passive ankle has none in its knee row), which the gradient law integrates as parameter error.
+Sweep on S1 seed 0, 20 strides, stance γ ∈ {1, 10, 100, 1000, ∞}: 1 and 10 fell for all three laws; 100
+walked 20 strides but drifted over 40 (ADC seed 1: error 1.5 → fall at stride 11; AIC 1/5 seeds fell);
+1000 kept the drift slow (ADC seed 1: error 0.11 → 0.17 over 40 strides, no fall)."""
+RSAC_STANCE_GAMMA = 100.0
+"""RSAC adapts only outside its boundary layer, so a faster stance law does not drift: with 100 it
+walked S1 seeds 0–4 × 40 strides without a fall (knee 0.025 rad); with 1000, seed 1 fell at stride 28."""
+
+#: A19 Table II, simulation column (stance, non-stance), stance γ of the adaptive laws re-tuned (above).
+LAWS: dict[str, AdaptiveConfig] = {
+    "adc": AdaptiveConfig("adc", DomainGains(40.0, 40.0, STANCE_GAMMA), DomainGains(40.0, 40.0, 1000.0)),
+    "rsac": AdaptiveConfig("rsac", DomainGains(40.0, 100.0, RSAC_STANCE_GAMMA, 2.0), DomainGains(40.0, 100.0, 1000.0, 2.0)),
+    "aic": AdaptiveConfig("aic", DomainGains(30.0, 40.0, STANCE_GAMMA), DomainGains(30.0, 40.0, 1000.0)),
+    "rsc": AdaptiveConfig("rsc", DomainGains(50.0, 50.0, math.inf, 0.5), DomainGains(30.0, 30.0, math.inf, 0.5)),
+    "rpc": AdaptiveConfig("rpc", DomainGains(30.0, 40.0), DomainGains(10.0, 20.0)),
+}
+
+
+def true_parameters(model: pin.Model) -> np.ndarray:
+    """Shank and foot inertial parameters (Pinocchio order, 10 each) + knee/ankle reflected inertia."""
+    return np.concatenate([model.inertias[j].toDynamicParameters() for j in (4, 5)] + [model.armature[POWERED]])
+
+
+class SlotineLiRegressor:
+    """``Y(q, q̇, v, v̇)`` rows of the knee and ankle (2 × 22) of the prosthesis subsystem."""
+
+    def __init__(self, model: pin.Model) -> None:
+        self.model, self.data = model, model.createData()
+        self._z = np.zeros(model.nv)
+
+    def _rows(self, q: np.ndarray, v: np.ndarray, a: np.ndarray) -> np.ndarray:
+        return pin.computeJointTorqueRegressor(self.model, self.data, q, v, a)[POWERED, 30:50]
+
+    def __call__(self, q: np.ndarray, qd: np.ndarray, v: np.ndarray, vd: np.ndarray) -> np.ndarray:
+        Y = self._rows(q, self._z, vd).copy()
+        Y += 0.25 * (self._rows(q, qd + v, self._z) - self._rows(q, qd - v, self._z))
+        return np.hstack([Y, np.diag(vd[POWERED])])
+
+
+def sat(x: np.ndarray) -> np.ndarray:
+    return np.clip(x, -1.0, 1.0)
+
+
+class AdaptivePolicy:
+    """Stateful (parameter estimate, integral): :meth:`reset` every episode restarts from p̂(0)."""
+
+    def __init__(self, env: gym.Env, config: AdaptiveConfig) -> None:
+        self.config = config
+        u = env.unwrapped
+        self.model = prosthesis_model(u.controller_body_model)
+        self.regressor = SlotineLiRegressor(self.model)
+        self.p_true = true_parameters(self.model)
+        self.p0 = (1.0 + config.param_error) * self.p_true
+        self.dt = float(u.dt)
+        mode = getattr(u, "obs_mode", "prosthesis")
+        names = ("knee_angle", "ankle_angle", "knee_velocity", "ankle_velocity", "imu_pitch", "imu_pitch_rate",
+                 "imu_acc_x", "imu_acc_z", "domain")
+        self._i = {n: index(n, mode) for n in names}
+        self.desired = DesiredJoints(GaitReference(u.controller_body_model), self.dt, mode)
+        self.u_max = np.asarray(env.action_space.high, dtype=float)
+        pd = PDConfig()
+        self._pd_gains = {True: (pd.kp_stance[1], pd.kd_stance[1]), False: (pd.kp_swing[1], pd.kd_swing[1])}
+        self.reset()
+
+    def reset(self) -> None:
+        self.p_hat = self.p0.copy()
+        self.integral = np.zeros(2)
+        self.desired.reset()
+        self._acc = np.zeros(3)
+        self._prev_rate: float | None = None
+        self._stance: bool | None = None
+        self._k = 0
+        self.param_log: list[tuple[float, np.ndarray]] = []
+
+    def _socket_acceleration(self, o: np.ndarray) -> np.ndarray:
+        """World-frame (ẍ, z̈, θ̈) of the socket: accelerometer specific force + gravity, gyro rate diff."""
+        i = self._i
+        th, rate = o[i["imu_pitch"]], o[i["imu_pitch_rate"]]
+        c, s = math.cos(th), math.sin(th)
+        fx, fz = o[i["imu_acc_x"]], o[i["imu_acc_z"]]
+        a = np.array([c * fx + s * fz, -s * fx + c * fz - GRAVITY,
+                      0.0 if self._prev_rate is None else (rate - self._prev_rate) / self.dt])
+        self._prev_rate = rate
+        self._acc += self.config.accel_smoothing * (a - self._acc)
+        return self._acc
+
+    def predict(self, observation: np.ndarray, state: Any = None, episode_start: Any = None,
+                deterministic: bool = True) -> tuple[np.ndarray, Any]:
+        c, i = self.config, self._i
+        o = np.asarray(observation, dtype=np.float64)
+        stance = bool(o[i["domain"]] > 0.5)
+        if stance != self._stance:
+            self.integral[:] = 0.0  # AIC: the integral restarts with each domain (ours)
+            self._stance = stance
+        g = c.stance if stance else c.swing
+        qj = np.array([o[i["knee_angle"]], o[i["ankle_angle"]]])
+        vj = np.array([o[i["knee_velocity"]], o[i["ankle_velocity"]]])
+        qd, vd, ad = self.desired(o)
+        e, ed = qj - qd, vj - vd
+        acc = self._socket_acceleration(o) if c.socket_accel else np.zeros(3)
+        if c.law == "aic":
+            self.integral = np.clip(self.integral + e * self.dt, -c.integral_limit, c.integral_limit)
+            s = ed + 2.0 * g.lam * e + g.lam**2 * self.integral
+            vr = vd - 2.0 * g.lam * e - g.lam**2 * self.integral
+            vr_dot = ad - 2.0 * g.lam * ed - g.lam**2 * e
+        else:
+            s = ed + g.lam * e
+            vr, vr_dot = vd - g.lam * e, ad - g.lam * ed
+        q = np.array([0.0, 0.0, o[i["imu_pitch"]], qj[0], qj[1]])
+        qdot = np.array([0.0, 0.0, o[i["imu_pitch_rate"]], vj[0], vj[1]])
+        v = qdot.copy()
+        v[POWERED] = vr
+        a = np.concatenate([acc, vr_dot])
+        Y = self.regressor(q, qdot, v, a)
+
+        if c.law in ("rsac", "rsc"):
+            feedback = g.kd * sat(s / g.phi)
+            s_adapt = s - g.phi * sat(s / g.phi)  # s_Δ (zero inside the layer)
+        else:
+            feedback, s_adapt = g.kd * s, s
+        p = self.p_hat
+        if c.law == "rpc":
+            w = Y.T @ s
+            rho = c.rpc_rho * float(np.linalg.norm(self.p0))
+            p = self.p0 - rho * w / max(float(np.linalg.norm(w)), c.rpc_eps)
+        tau = Y @ p - feedback
+        if c.ankle == "pd":  # the law drives the knee only; adaptation sees the knee row only
+            kp, kd = self._pd_gains[stance]
+            tau[1] = kp * (qd[1] - qj[1]) + kd * (vd[1] - vj[1])
+            s_adapt = s_adapt * np.array([1.0, 0.0])
+        if c.law in ("adc", "rsac", "aic") and math.isfinite(g.gamma):
+            self.p_hat = self.p_hat - (self.dt / g.gamma) * (Y.T @ s_adapt)
+        if self._k % c.log_every == 0:
+            self.param_log.append((self._k * self.dt, self.p_hat.copy()))
+        self._k += 1
+        err = float(np.linalg.norm(self.p_hat - self.p_true) / np.linalg.norm(self.p_true))
+        self.last_diagnostics = {"param_error": err}
+        return np.clip(tau, -self.u_max, self.u_max).astype(np.float32), state
+
+
+def make_adaptive(law: str, **overrides: Any):
+    """Factory ``env -> AdaptivePolicy`` for the registry (``overrides`` replace config fields)."""
+    cfg = replace(LAWS[law], **overrides) if overrides else LAWS[law]
+    return lambda env: AdaptivePolicy(env, cfg)

@@ -1,0 +1,84 @@
+"""Azimi et al. 2019 Table III for our simulator: knee RMSE and maximum disturbance tolerated (MDT).
+
+For each policy: a flat-ground evaluation (S1, seeds 0–4, 40 strides) for the knee RMSE, then the MDT
+search (:func:`prosthenv.disturbance.mdt`) for a horizontal push, a vertical push (0.01 s on the torso
+at every prosthesis toe-off) and an obstacle (at every prosthesis heel strike): the largest value at
+which S1 seed 0 walks ``--strides`` strides (A19: 40 steps = 20 strides) without a fall, 1 N / 1 mm
+resolution. Writes ``OUT/mdt.json`` and ``OUT/table.md``.
+
+    python scripts/mdt_table.py --out results/disturbance
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import time
+from multiprocessing import Pool
+
+POLICIES = ("rsc", "rpc", "adc", "rsac", "aic", "pd", "vi", "idclfqp-sensor")
+KINDS = ("push_x", "push_z", "obstacle")
+A19 = {  # A19 Table III (simulation, 40 steps): knee RMSE [rad], MDT push x / z [N], obstacle [mm]
+    "rsc": (0.0124, 60, 30, 20), "rpc": (0.0111, 25, 5, 15), "adc": (0.0043, 15, 3, 15),
+    "rsac": (0.0059, 35, 8, 20), "aic": (0.0037, 10, 2, 5),
+}
+ENV = "prosthenv/TransfemoralWalk-v0"
+KW = {"subject": "S1"}
+
+
+def _task(task: tuple) -> tuple:
+    import prosthenv  # noqa: F401
+    from prosthenv.disturbance import mdt
+    from prosthenv.evaluate import evaluate
+
+    kind, policy, strides = task
+    t0 = time.perf_counter()
+    if kind == "flat":
+        s = evaluate(policy, ENV, KW, 5, 40, 0)["summary"]
+        out = {"fall_rate": s["fall_rate"], "rmse_knee": s["rmse_knee"], "rmse_ankle": s["rmse_ankle"],
+               "strides_mean": s["strides_mean"], "speed_mps": s["speed_mps"]}
+    else:
+        out = mdt(policy, kind, ENV, KW, strides=strides, episodes=1, seed=0)
+    print(f"{policy} {kind}: done in {time.perf_counter() - t0:.0f} s", flush=True)
+    return kind, policy, out
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--out", default="results/disturbance")
+    ap.add_argument("--strides", type=int, default=20)
+    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--policies", default=",".join(POLICIES))
+    a = ap.parse_args()
+    policies = a.policies.split(",")
+    tasks = [("flat", p, a.strides) for p in policies] + [(k, p, a.strides) for p in policies for k in KINDS]
+    t0 = time.perf_counter()
+    with Pool(a.workers) as pool:
+        results = pool.map(_task, tasks, chunksize=1)
+    doc: dict = {p: {} for p in policies}
+    for kind, p, out in results:
+        doc[p][kind] = out
+    doc_all = {"env_id": ENV, "env_kwargs": KW, "strides": a.strides, "wall_s": time.perf_counter() - t0,
+               "command": f"python scripts/mdt_table.py --out {a.out} --strides {a.strides}", "results": doc}
+    os.makedirs(a.out, exist_ok=True)
+    with open(os.path.join(a.out, "mdt.json"), "w") as f:
+        json.dump(doc_all, f, indent=2)
+    lines = ["| policy | falls (flat, 5×40) | knee RMSE (rad) | MDT push x (N) | MDT push z (N) | MDT obstacle (mm) "
+             "| A19 sim: RMSE / x / z / obstacle |", "|---|---|---|---|---|---|---|"]
+    for p in policies:
+        r = doc[p]
+        flat = r["flat"]
+        walks = flat["fall_rate"] == 0.0
+        m = lambda k, scale=1.0: f"{r[k]['mdt'] * scale:g}" if walks else "— (falls undisturbed)"  # noqa: E731
+        ref = A19.get(p)
+        ref_s = f"{ref[0]} / {ref[1]} / {ref[2]} / {ref[3]}" if ref else ""
+        lines.append(f"| {p} | {flat['fall_rate']:.2f} | {flat['rmse_knee']:.4f} | {m('push_x')} | {m('push_z')} "
+                     f"| {m('obstacle', 1000.0)} | {ref_s} |")
+    with open(os.path.join(a.out, "table.md"), "w") as f:
+        f.write("\n".join(lines) + "\n")
+    print("\n".join(lines))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,83 @@
+"""Azimi et al. 2019 adaptive family (adc, rsac, aic, rsc, rpc) and the vi baseline."""
+
+import math
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from prosthenv.baselines import AdaptiveConfig, AdaptivePolicy, make_policy
+from prosthenv.baselines.adaptive import LAW_NAMES, DomainGains, SlotineLiRegressor, true_parameters
+from prosthenv.evaluate import evaluate
+from prosthenv.model.pinocchio_model import prosthesis_model
+from prosthenv.params import build_body, make_subject
+
+
+def test_slotine_li_regressor_is_linear_in_the_model_parameters():
+    """Y(q, q̇, v, v̇) p = M v̇ + C(q, q̇) v + g for the knee and ankle rows (Christoffel C)."""
+    m = prosthesis_model(build_body(make_subject("S2")))
+    d = m.createData()
+    Y = SlotineLiRegressor(m)
+    p = true_parameters(m)
+    rng = np.random.default_rng(3)
+    for _ in range(5):
+        q, qd, v, vd = (rng.normal(size=5) for _ in range(4))
+        M = pin.crba(m, d, q)
+        M = np.triu(M) + np.triu(M, 1).T
+        C = pin.computeCoriolisMatrix(m, d, q, qd)
+        g = pin.computeGeneralizedGravity(m, d, q)
+        expected = (M @ vd + C @ v + g)[3:5]
+        assert np.allclose(Y(q, qd, v, vd) @ p, expected, atol=1e-9)
+
+
+@pytest.mark.parametrize("law", LAW_NAMES)
+def test_each_law_walks_on_flat_ground(law):
+    doc = evaluate(law, "prosthenv/TransfemoralWalk-v0", {"subject": "S1"}, episodes=1, strides=6, seed=0)
+    s = doc["summary"]
+    assert s["fall_rate"] == 0.0 and s["strides_mean"] == 6
+    assert s["rmse_knee"] < 0.08
+
+
+def test_adaptation_moves_the_estimate_only_for_adaptive_laws(make_env):
+    env = make_env(subject="S1", max_strides=3)
+    for law, adapts in (("adc", True), ("aic", True), ("rsac", True), ("rsc", False), ("rpc", False)):
+        pol = make_policy(law, env)
+        assert isinstance(pol, AdaptivePolicy)
+        assert np.allclose(pol.p_hat, 1.1 * pol.p_true)  # the deliberate 10 % initial error
+        obs, _ = env.reset(seed=0)
+        pol.reset()
+        for _ in range(300):
+            a, _ = pol.predict(obs)
+            obs, _, term, trunc, _ = env.step(a)
+            assert not term
+        moved = not np.allclose(pol.p_hat, pol.p0)
+        assert moved == adapts, law
+        assert len(pol.param_log) == 30 and pol.param_log[-1][0] > pol.param_log[0][0]
+        pol.reset()
+        assert np.allclose(pol.p_hat, pol.p0)
+
+
+def test_bad_adaptive_configs_are_rejected():
+    with pytest.raises(ValueError, match="unknown adaptive law"):
+        AdaptiveConfig("mrac", DomainGains(1, 1), DomainGains(1, 1))
+    with pytest.raises(ValueError, match="boundary layer"):
+        AdaptiveConfig("rsc", DomainGains(1, 1, math.inf, 0.0), DomainGains(1, 1, math.inf, 0.5))
+    with pytest.raises(ValueError, match="lam > 0"):
+        AdaptiveConfig("adc", DomainGains(-1, 1), DomainGains(1, 1))
+
+
+def test_vi_runs_with_the_published_parameters(make_env):
+    """vi keeps A19's published numbers (it falls on our walker, see results/STATUS.md); it must
+    still be a well-formed policy: finite, clipped torques and a stance → swing-back → swing-forward cycle."""
+    env = make_env(subject="S1", max_strides=2)
+    pol = make_policy("vi", env)
+    obs, _ = env.reset(seed=0)
+    seen = set()
+    for _ in range(200):
+        a, _ = pol.predict(obs)
+        assert np.all(np.isfinite(a)) and np.all(np.abs(a) <= env.action_space.high)
+        seen.add(pol.phase)
+        obs, _, term, trunc, _ = env.step(a)
+        if term or trunc:
+            break
+    assert seen == {0, 1, 2}
