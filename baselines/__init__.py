@@ -21,6 +21,7 @@ from prosthenv.baselines.oracle import OraclePolicy
 from prosthenv.baselines.impedance import OSL_PUBLISHED, TUNED, ImpedanceFSMConfig, ImpedanceFSMPolicy
 from prosthenv.baselines.passive import PassivePolicy
 from prosthenv.baselines.pd import PDConfig, PDPolicy
+from prosthenv.baselines.rmraic import RMRAIC_H19, RMRAICConfig, RMRAICPolicy
 from prosthenv.baselines.variable_impedance import VariableImpedancePolicy
 
 _REGISTRY: dict[str, Callable[[gym.Env], Policy]] = {
@@ -36,6 +37,8 @@ _REGISTRY["idclfqp-oracle"] = OraclePolicy  # full-order upper bound; needs obs_
 for _law in LAW_NAMES:  # Azimi et al. 2019: adc, rsac, aic and the rsc / rpc baselines (one implementation)
     _REGISTRY[_law] = make_adaptive(_law)
 _REGISTRY["vi"] = VariableImpedancePolicy
+_REGISTRY["rmraic"] = RMRAICPolicy  # Heidarzadeh et al. 2019 (re-tuned); needs prosthenv/TranstibialWalk-v0
+_REGISTRY["rmraic-h19"] = lambda env: RMRAICPolicy(env, RMRAIC_H19)  # the published numbers
 
 
 #: Env kwargs a policy needs (a richer observation: privileged state, terrain intent); evaluate()
@@ -79,4 +82,4 @@ def make_policy(name: str, env: gym.Env) -> Policy:
     return _REGISTRY[name](env)
 
 
-__all__ = ["Policy", "AdaptiveConfig", "AdaptivePolicy", "VariableImpedancePolicy", "IDCLFQPConfig", "IDCLFQPPolicy", "ImpedanceFSMConfig", "ImpedanceFSMPolicy", "PDConfig", "PDPolicy", "PassivePolicy", "make_policy", "list_policies", "register_policy"]
+__all__ = ["Policy", "AdaptiveConfig", "AdaptivePolicy", "VariableImpedancePolicy", "RMRAICConfig", "RMRAICPolicy", "IDCLFQPConfig", "IDCLFQPPolicy", "ImpedanceFSMConfig", "ImpedanceFSMPolicy", "PDConfig", "PDPolicy", "PassivePolicy", "make_policy", "list_policies", "register_policy"]

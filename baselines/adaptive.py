@@ -123,25 +123,31 @@ LAWS: dict[str, AdaptiveConfig] = {
 }
 
 
-def true_parameters(model: pin.Model) -> np.ndarray:
-    """Shank and foot inertial parameters (Pinocchio order, 10 each) + knee/ankle reflected inertia."""
-    return np.concatenate([model.inertias[j].toDynamicParameters() for j in (4, 5)] + [model.armature[POWERED]])
+def true_parameters(model: pin.Model, joints: tuple[int, ...] = (4, 5)) -> np.ndarray:
+    """Inertial parameters (Pinocchio order, 10 per body) of the bodies the powered ``joints`` carry,
+    then those joints' reflected motor inertias (armature)."""
+    first = min(joints)
+    return np.concatenate([model.inertias[j].toDynamicParameters() for j in range(first, model.njoints)]
+                          + [model.armature[[model.joints[j].idx_v for j in joints]]])
 
 
 class SlotineLiRegressor:
-    """``Y(q, q̇, v, v̇)`` rows of the knee and ankle (2 × 22) of the prosthesis subsystem."""
+    """``Y(q, q̇, v, v̇)`` rows of the powered ``joints`` (Pinocchio joint ids; default: knee and ankle of
+    the transfemoral subsystem, 2 × 22) — columns as :func:`true_parameters`."""
 
-    def __init__(self, model: pin.Model) -> None:
+    def __init__(self, model: pin.Model, joints: tuple[int, ...] = (4, 5)) -> None:
         self.model, self.data = model, model.createData()
         self._z = np.zeros(model.nv)
+        self._rows = [model.joints[j].idx_v for j in joints]
+        self._cols = slice(10 * (min(joints) - 1), 10 * (model.njoints - 1))
 
-    def _rows(self, q: np.ndarray, v: np.ndarray, a: np.ndarray) -> np.ndarray:
-        return pin.computeJointTorqueRegressor(self.model, self.data, q, v, a)[POWERED, 30:50]
+    def _reg(self, q: np.ndarray, v: np.ndarray, a: np.ndarray) -> np.ndarray:
+        return pin.computeJointTorqueRegressor(self.model, self.data, q, v, a)[self._rows, self._cols]
 
     def __call__(self, q: np.ndarray, qd: np.ndarray, v: np.ndarray, vd: np.ndarray) -> np.ndarray:
-        Y = self._rows(q, self._z, vd).copy()
-        Y += 0.25 * (self._rows(q, qd + v, self._z) - self._rows(q, qd - v, self._z))
-        return np.hstack([Y, np.diag(vd[POWERED])])
+        Y = self._reg(q, self._z, vd).copy()
+        Y += 0.25 * (self._reg(q, qd + v, self._z) - self._reg(q, qd - v, self._z))
+        return np.hstack([Y, np.diag(vd[self._rows])])
 
 
 def sat(x: np.ndarray) -> np.ndarray:

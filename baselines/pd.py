@@ -54,6 +54,10 @@ class PDPolicy:
         self._gains = {True: (np.array(c.kp_stance), np.array(c.kd_stance)),
                        False: (np.array(c.kp_swing), np.array(c.kd_swing))}
         self._low, self._high = env.action_space.low, env.action_space.high
+        # Ankle-only devices (TranstibialWalk-v0): the action is the last joint, the ankle.
+        self._joints = slice(2 - env.action_space.shape[0], 2)
+        if getattr(env.unwrapped, "sea_enabled", False):
+            raise ValueError("pd commands joint torques; with sea=True the action is the SEA motor torque — use rmraic")
         if self.config.mode_aware:
             if mode != "intent":
                 raise ValueError(f"pd-mode needs the terrain mode in the observation: make the env with "
@@ -78,4 +82,4 @@ class PDPolicy:
             qd = qd + offsets(terrain, alpha, rise, s)[1:]
             vd = vd + velocity_offsets(terrain, alpha, rise, s, 1.0 / self._stride_time)[1:]
         u = kp * (qd - o[self._i_q]) + kd * (vd - o[self._i_v])
-        return np.clip(u, self._low, self._high).astype(np.float32), state
+        return np.clip(u[self._joints], self._low, self._high).astype(np.float32), state

@@ -24,10 +24,13 @@ PRESETS: dict[str, dict] = {
     "prosthenv/TransfemoralWalkStairs-v0": {"terrain": "stairs"},
     "prosthenv/TransfemoralWalkMixed-v0": {"terrain": "mixed", "obs_mode": "intent"},
     "prosthenv/TransfemoralWalkRandomSubject-v0": {"subject": "random"},
+    # Heidarzadeh et al. 2019: transtibial amputee, powered ankle (sea=True: series-elastic actuator).
+    "prosthenv/TranstibialWalk-v0": {},
 }
+_ENTRY = {"prosthenv/TranstibialWalk-v0": "prosthenv.envs.transtibial:TranstibialWalkEnv"}
 ENV_IDS = tuple(PRESETS)
 
 for _id, _kwargs in PRESETS.items():
     if _id not in gym.registry:
-        gym.register(id=_id, entry_point="prosthenv.envs.transfemoral:TransfemoralWalkEnv", kwargs=_kwargs,
+        gym.register(id=_id, entry_point=_ENTRY.get(_id, "prosthenv.envs.transfemoral:TransfemoralWalkEnv"), kwargs=_kwargs,
                      disable_env_checker=False)

@@ -50,21 +50,21 @@ import mujoco
 import numpy as np
 
 from prosthenv.adaptation import offsets, trunk_lean
-from prosthenv.params import CONTACT_RADIUS, human_torque_limits
+from prosthenv.params import CONTACT_RADIUS, TranstibialProsthesis, human_torque_limits
 from prosthenv.qp import OSQP_INFTY, DenseQP
 from prosthenv.reference import GaitReference
 from prosthenv.sim import WalkerSim
 
 NQ = 9
-NU = 4
 NF = 8
-NX = NU + NF  # QP variables: human torques and contact forces (q̈ is eliminated)
-HUMAN_DOF = np.array([3, 4, 5, 6])  # l_hip, l_knee, l_ankle, r_hip
+HUMAN_DOF = np.array([3, 4, 5, 6])  # l_hip, l_knee, l_ankle, r_hip (transfemoral)
 PROS_DOF = np.array([7, 8])
+TT_HUMAN_DOF = np.array([3, 4, 5, 6, 7])  # transtibial: the amputee's own knee (p_knee) too
+TT_PROS_DOF = np.array([8])
 #: osqp settings of the human's QP (on top of :data:`prosthenv.qp.DEFAULT_SETTINGS`).
 QP_SETTINGS: dict = {}
-# Human joints (l_hip, l_knee, l_ankle, r_hip) in the concatenated [left leg_at, right leg_at] rows.
-_I_Q, _I_DQ, _I_D2Q = np.array([0, 1, 2, 9]), np.array([3, 4, 5, 12]), np.array([6, 7, 8, 15])
+# Human joints (l_hip, l_knee, l_ankle, r_hip[, r_knee]) in the concatenated [left leg_at, right leg_at] rows.
+_I_Q, _I_DQ, _I_D2Q = np.array([0, 1, 2, 9, 10]), np.array([3, 4, 5, 12, 13]), np.array([6, 7, 8, 15, 16])
 
 
 @dataclass(frozen=True)
@@ -125,7 +125,14 @@ class VirtualHuman:
         self.sim = sim
         self.ref = reference
         self.cfg = config or HumanConfig()
-        self.tau_max = human_torque_limits(sim.body_model.subject)
+        #: Transtibial amputee: the human also drives the prosthesis-side knee (its own knee).
+        self.transtibial = isinstance(sim.body_model.prosthesis, TranstibialProsthesis)
+        self.human_dof = TT_HUMAN_DOF if self.transtibial else HUMAN_DOF
+        self.pros_dof = TT_PROS_DOF if self.transtibial else PROS_DOF
+        self.nu = len(self.human_dof)
+        self.nx = self.nu + NF  # QP variables: human torques and contact forces (q̈ is eliminated)
+        lim = human_torque_limits(sim.body_model.subject)
+        self.tau_max = np.append(lim, lim[1]) if self.transtibial else lim
         self.speed = reference.speed
         #: The ground the human sees (a :class:`prosthenv.terrain.Terrain`; None = flat) and the
         #: terrain context ``(mode, ground angle, stair rise)`` ahead, set by the env every step.
@@ -140,8 +147,8 @@ class VirtualHuman:
         self._phase_error = 0.0
         self.mean_speed = self.speed  # low-passed forward speed (time constant: one stride)
         self.speed_bias = 0.0  # integral correction of the speed the human commands itself
-        self.felt_prosthesis_torque = np.zeros(2)
-        self.last_tau = np.zeros(NU)
+        self.felt_prosthesis_torque = np.zeros(len(self.pros_dof))
+        self.last_tau = np.zeros(self.nu)
         self.qp_failures = 0
 
     # -- QP structure ------------------------------------------------------------------------
@@ -150,6 +157,7 @@ class VirtualHuman:
         ``q̈(x) = M⁻¹ (B x + c)`` with ``B = [S_hᵀ  J_cᵀ]`` and ``c = S_pᵀ τ_p − h`` (thesis eq. 3.22
         holds exactly). Constraints (constant matrix): 8 friction-cone rows, then bounds on x."""
         mu = self.cfg.mu
+        NU, NX = self.nu, self.nx
         self._m = 8 + NX
         A = np.zeros((self._m, NX))
         for k in range(4):
@@ -172,7 +180,7 @@ class VirtualHuman:
         self._fmax = 4.0  # body weights (scaled units)
         self._DD = np.outer(self._D, self._D)
         self._rhs = np.zeros((NX + 1, NQ))  # rows: columns of B, then c (for mj_solveM)
-        self._rhs[np.arange(NU), HUMAN_DOF] = 1.0
+        self._rhs[np.arange(NU), self.human_dof] = 1.0
         self._sol = np.zeros((NX + 1, NQ))
 
     # -- phase -------------------------------------------------------------------------------
@@ -273,21 +281,23 @@ class VirtualHuman:
         s = self.phase % 1.0
         s_dot = 1.0 / ref.stride_time
         both = np.concatenate([ref.leg_at(s + 0.5), ref.leg_at(s)])  # left leg, right leg: [q, q', q''] each
-        boost = np.concatenate([self._clearance(s + 0.5), self._clearance(s)[:1]])
+        nr = 2 if self.transtibial else 1  # right-leg joints the human drives (hip[, knee])
+        NU, NX = self.nu, self.nx
+        boost = np.concatenate([self._clearance(s + 0.5), self._clearance(s)[:nr]])
         h = sim.data.qfrc_bias
 
         # Reference joint targets at the phase (angles, velocities, accelerations), adapted to the
         # terrain ahead (prosthenv.adaptation; zero on level ground).
         mode, alpha, rise = self.context
-        q_ref = both[_I_Q] + boost
+        q_ref = both[_I_Q[:NU]] + boost
         lean = ref.torso_lean
         if mode != "level" or alpha != 0.0:
             beta = trunk_lean(mode, alpha)
             lean = lean + beta
-            q_ref = q_ref + np.concatenate([offsets(mode, alpha, rise, s + 0.5), offsets(mode, alpha, rise, s)[:1]])
+            q_ref = q_ref + np.concatenate([offsets(mode, alpha, rise, s + 0.5), offsets(mode, alpha, rise, s)[:nr]])
             q_ref[[0, 3]] += beta
-        qd_ref = both[_I_DQ] * s_dot
-        qdd_ref = both[_I_D2Q] * (s_dot * s_dot)
+        qd_ref = both[_I_DQ[:NU]] * s_dot
+        qdd_ref = both[_I_D2Q[:NU]] * (s_dot * s_dot)
         T = self._tasks
         T.clear()
 
@@ -334,6 +344,10 @@ class VirtualHuman:
             alpha_ref = q_ref[3] - lean + fp
             b = qdd_ref[3] + cfg.swing_kp * (alpha_ref - (q[6] - q[2])) + cfg.swing_kd * (qd_ref[3] - (v[6] - v[2]))
             T.add_dof(6, b, cfg.w_swing, minus=2)
+        if self.transtibial:  # the amputee's own knee on the prosthesis side (dof 7, reference index 4),
+            # with the sound leg's gains per domain (swing gains in stance too: 4/5 pd episodes fell, measured)
+            kp, kd, w = (cfg.stance_kp, cfg.stance_kd, cfg.w_stance) if pros_contact else (cfg.swing_kp, cfg.swing_kd, cfg.w_swing)
+            T.add_dof(7, qdd_ref[4] + kp * (q_ref[4] - q[7]) + kd * (qd_ref[4] - v[7]), w)
 
         # Contact points: no acceleration (soft holonomic constraint), residual velocity damped.
         Jc_all = self._Jc
@@ -363,7 +377,7 @@ class VirtualHuman:
         rhs = self._rhs
         rhs[NU:NX] = Jc_all
         rhs[NX] = -h
-        rhs[NX, PROS_DOF] += self.felt_prosthesis_torque
+        rhs[NX, self.pros_dof] += self.felt_prosthesis_torque
         mujoco.mj_solveM(sim.model, sim.data, self._sol, rhs)
         G = self._sol[:NX].T  # (9, 12)
         g0 = self._sol[NX]

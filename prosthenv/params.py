@@ -252,7 +252,7 @@ class BodyModel:
     """The planar human–prosthesis tree shared by the MuJoCo and Pinocchio builders."""
 
     subject: Subject
-    prosthesis: Prosthesis
+    prosthesis: "Prosthesis | TranstibialProsthesis"
     bodies: tuple[Body, ...]
     contact_points: dict[str, tuple[str, tuple[float, float]]]  # name -> (body, (x, z) of sphere centre)
     socket: tuple[str, tuple[float, float]]  # (body, position) of the load cell / socket attachment
@@ -358,5 +358,94 @@ def build_body(subject: Subject, prosthesis: Prosthesis | None = None) -> BodyMo
         "residual": l_res, "heel_x": heel_x, "toe_x": toe_x, "leg_length": subject.leg_length,
     }
     model = BodyModel(subject, p, bodies, contacts, ("p_thigh", (0.0, 0.0)), geometry)
+    assert tuple(model.joint_names) == JOINT_NAMES
+    return model
+
+
+@dataclass(frozen=True)
+class TranstibialProsthesis:
+    """A powered transtibial (ankle) prosthesis after Heidarzadeh et al. 2019 ("H19").
+
+    Published (H19 Table IV, from Winter): amputation place (AP, the socket) → ankle ``l1`` = 0.24 m,
+    shank (pylon + socket) 1.74 kg with its COM 0.15 m below the AP and 0.007 kg·m² about it; foot
+    1.09 kg, COM 0.02 m from the ankle, 0.008 kg·m². Series-elastic actuator (H19 Table V, eqs. 4–10):
+    moment arm r = 0.055 m, extension / flexion springs K_E = 6e5 / K_F = 3e5 N/m, reduction N = 100,
+    efficiency η = 0.95.
+
+    Assumed (H19 gives none): the foot's contact geometry is the sound foot's (so both feet roll
+    alike; H19's foot is 0.21 m long, 0.07 m high); the foot COM lies 0.02 m straight below the ankle;
+    the residual shank (knee → AP) keeps the intact shank's mass per length; peak ankle torque 150 N·m
+    (≈ 2 N·m/kg for 75 kg; H19 states no limit); the SEA's load-side reflected motor inertia
+    0.1 kg·m² (1e-5 kg·m² rotor × N²) and motor-side viscous friction 0.5 N·m·s/rad (load side);
+    ankle joint range −30° … +25°; no parallel spring (H19's ``K_p^r`` has no published form).
+    """
+
+    l1: float = 0.24
+    shank_mass: float = 1.74
+    shank_com_from_ap: float = 0.15
+    shank_inertia: float = 0.007
+    foot_mass: float = 1.09
+    foot_com_from_ankle: float = 0.02
+    foot_inertia: float = 0.008
+    torque_peak: float = 150.0
+    sea_r: float = 0.055
+    sea_k_extension: float = 6.0e5
+    sea_k_flexion: float = 3.0e5
+    sea_ratio: float = 100.0
+    sea_efficiency: float = 0.95
+    sea_inertia: float = 0.1
+    sea_damping: float = 0.5
+    ankle_range_deg: tuple[float, float] = (-30.0, 25.0)
+
+    @property
+    def torque_limit(self) -> np.ndarray:
+        """Peak ankle torque [N·m] (one entry: the ankle is the only powered joint)."""
+        return np.array([self.torque_peak])
+
+    @property
+    def motor_torque_limit(self) -> float:
+        """Peak SEA motor torque [N·m] that yields ``torque_peak`` at the ankle: τ / (η N)."""
+        return self.torque_peak / (self.sea_efficiency * self.sea_ratio)
+
+
+def build_transtibial_body(subject: Subject, prosthesis: TranstibialProsthesis | None = None,
+                           sea: bool = False) -> BodyModel:
+    """The planar tree of a transtibial amputee: the same joints as :func:`build_body`
+    (:data:`JOINT_NAMES`), but ``r_hip`` drives an intact thigh (``r_thigh``), ``p_knee`` is the
+    amputee's own knee (actuated by the virtual human) carrying the residual shank (``r_shank``, knee →
+    AP), the prosthesis shank ``p_shank`` is rigidly attached at the AP (the socket, where the load
+    cell sits) and ``p_ankle`` is the powered prosthetic ankle (H19's model, :class:`TranstibialProsthesis`).
+
+    Without the SEA the motor drives the ankle through a rigid gearbox: its reflected inertia and
+    friction sit on the ankle joint (armature ``sea_inertia``, damping ``sea_damping``). With ``sea=True``
+    they sit on the motor side of the springs (:mod:`prosthenv.sea`) and the ankle joint is bare."""
+    p = prosthesis or TranstibialProsthesis()
+    base = build_body(subject, Prosthesis())
+    g = base.geometry
+    deg = math.pi / 180.0
+    m_th, l_th, c_th, r_th = subject.leg_segment("thigh")
+    m_sh, l_sh, c_sh, r_sh = subject.leg_segment("shank")
+    l_res = l_sh - p.l1
+    if l_res < 0.05:
+        raise ValueError(f"subject {subject.name}: shank {l_sh:.3f} m leaves a residual shank under 5 cm "
+                         f"for a prosthesis of l1 = {p.l1} m")
+    m_res = m_sh * l_res / l_sh
+    keep = {b.name: b for b in base.bodies if b.name in ("torso", "l_thigh", "l_shank", "l_foot")}
+    hip = base.body("r_thigh").joints
+    knee = Joint("p_knee", "hinge", +1.0, (-5 * deg, 130 * deg))
+    arm, damp = (0.0, 0.0) if sea else (p.sea_inertia, p.sea_damping)
+    ankle = Joint("p_ankle", "hinge", -1.0, tuple(x * deg for x in p.ankle_range_deg), arm, damp)
+    bodies = (
+        keep["torso"], keep["l_thigh"], keep["l_shank"], keep["l_foot"],
+        Body("r_thigh", "torso", (0.0, 0.0), m_th, (0.0, -c_th * l_th), m_th * r_th**2, hip, length=l_th),
+        Body("r_shank", "r_thigh", (0.0, -l_th), m_res, (0.0, -0.5 * l_res), m_res * l_res**2 / 12.0, (knee,),
+             length=l_res),
+        Body("p_shank", "r_shank", (0.0, -l_res), p.shank_mass, (0.0, -p.shank_com_from_ap), p.shank_inertia, (),
+             length=p.l1),
+        Body("p_foot", "p_shank", (0.0, -p.l1), p.foot_mass, (0.0, -p.foot_com_from_ankle), p.foot_inertia, (ankle,),
+             length=g["foot"]),
+    )
+    model = BodyModel(subject, p, bodies, dict(base.contact_points), ("p_shank", (0.0, 0.0)),
+                      {**g, "residual": l_res, "l1": p.l1})
     assert tuple(model.joint_names) == JOINT_NAMES
     return model

@@ -36,8 +36,12 @@ INTENT_FIELDS = ("mode_level", "mode_ramp_up", "mode_ramp_down", "mode_stairs_up
 the ground angle ahead [rad, + uphill; low-passed, τ = 0.3 s] and the stair riser height [m] — what an
 intent-recognition front end would report (here: exact)."""
 
+SEA_FIELDS = ("motor_angle", "motor_velocity")
+"""Appended in ``obs_mode="sea"`` (``TranstibialWalk-v0`` with ``sea=True``): the series-elastic
+actuator's load-side motor angle θ_L = θ_m / N [rad] and its rate [rad/s] (motor encoder)."""
+
 OBS_MODES = {"prosthesis": PROSTHESIS_FIELDS, "full": PROSTHESIS_FIELDS + FULL_EXTRA_FIELDS,
-             "intent": PROSTHESIS_FIELDS + INTENT_FIELDS}
+             "intent": PROSTHESIS_FIELDS + INTENT_FIELDS, "sea": PROSTHESIS_FIELDS + SEA_FIELDS}
 
 
 def index(name: str, mode: str = "prosthesis") -> int:

@@ -116,8 +116,8 @@ class TransfemoralWalkEnv(gym.Env):
                  human_config: HumanConfig | None = None, terrain: str | dict | None = None,
                  surface: str | dict | None = None, sensors: str | dict | None = None,
                  controller_subject: str | dict | None = None, disturbance: dict | None = None) -> None:
-        if obs_mode not in OBS_MODES:
-            raise ValueError(f"unknown obs_mode {obs_mode!r}; allowed: {sorted(OBS_MODES)}")
+        if obs_mode not in self.OBS_MODES_ALLOWED:
+            raise ValueError(f"unknown obs_mode {obs_mode!r}; allowed: {list(self.OBS_MODES_ALLOWED)}")
         if render_mode not in (None, "rgb_array"):
             raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
         ratio = physics_hz / control_hz
@@ -160,7 +160,7 @@ class TransfemoralWalkEnv(gym.Env):
         self._width, self._height = width, height
         self._terrain_dirty = False
         self._true_sensors = np.zeros(N_SENSOR)
-        self._last_action = np.zeros(2)
+        self._last_action = np.zeros(2)  # prosthesis joint torques (knee, ankle) applied last step
         self._contacts = None
         self._i_desired = [index("knee_desired"), index("ankle_desired")]
         self._i_actual = [index("knee_angle"), index("ankle_angle")]
@@ -169,7 +169,7 @@ class TransfemoralWalkEnv(gym.Env):
         """(Re)build everything that depends on the simulated subject (one compiled model per subject;
         terrain heights are rewritten into it at every reset)."""
         self.subject = subject
-        self.body_model = build_body(subject, Prosthesis())
+        self.body_model = self._body(subject)
         self.reference = GaitReference(self.body_model, speed=self._speed_arg)
         ref = self.reference
         self.max_time = (self._max_time_arg if self._max_time_arg is not None
@@ -203,7 +203,22 @@ class TransfemoralWalkEnv(gym.Env):
     def controller_body_model(self):
         if self._controller_subject is None:
             return self.body_model
-        return build_body(self._controller_subject, Prosthesis())
+        return self._body(self._controller_subject)
+
+    #: Observation layouts this env builds (:data:`prosthenv.envs.observation.OBS_MODES`).
+    OBS_MODES_ALLOWED: tuple[str, ...] = ("prosthesis", "full", "intent")
+    #: What one action is (for error messages); subclasses with other actuators override it.
+    ACTION_DOC = "[knee, ankle] torque in N·m"
+
+    def _body(self, subject):
+        """The simulated body for ``subject`` (the transfemoral amputee with the AMPRO3-like device)."""
+        return build_body(subject, Prosthesis())
+
+    def _actuate(self, tau_h: np.ndarray, command: np.ndarray) -> np.ndarray:
+        """Integrate one control period with the human torques and the (clipped) prosthesis command;
+        return the prosthesis joint torques (knee, ankle) actually applied."""
+        self.sim.finish_step(np.concatenate([tau_h, command]), self.n_substeps)
+        return command
 
     # -- gymnasium API ---------------------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: dict | None = None):
@@ -230,7 +245,7 @@ class TransfemoralWalkEnv(gym.Env):
         self._clipped = 0
         self._time = 0.0
         self._step_count = 0
-        self._tau_h = np.zeros(4)
+        self._tau_h = np.zeros(self.human.nu)
         self._x0 = float(q[0])
         self._contacts = self.sim.contacts()
         self._p_down = bool(self._contacts.active[2:].any())  # prosthetic foot on the ground (true)
@@ -251,8 +266,9 @@ class TransfemoralWalkEnv(gym.Env):
 
     def step(self, action):
         a = np.asarray(action, dtype=np.float64).reshape(-1)
-        if a.shape != (2,):
-            raise ValueError(f"action must have shape (2,) = [knee, ankle] torque in N·m, got shape {np.shape(action)}")
+        if a.shape != self.action_space.shape:
+            raise ValueError(f"action must have shape {self.action_space.shape} = {self.ACTION_DOC}, "
+                             f"got shape {np.shape(action)}")
         if not np.all(np.isfinite(a)):
             raise ValueError(f"action must be finite (no NaN/inf), got {a.tolist()}")
         clipped = np.clip(a, -self.torque_limit, self.torque_limit)
@@ -262,7 +278,7 @@ class TransfemoralWalkEnv(gym.Env):
         sim.begin_step()
         ev = self.phase.event
         self.human.advance_phase(self.dt, ev == "heel_strike", ev == "toe_off")
-        self.human.felt_prosthesis_torque = self._last_action
+        self.human.felt_prosthesis_torque = self._last_action[self.human.pros_dof - 7]
         if self._step_count % self.human_every == 0:  # the human re-plans at human_hz (zero-order hold)
             self._tau_h = self.human.torques(sim.contacts(forces=False))
         tau_h = self._tau_h
@@ -271,8 +287,7 @@ class TransfemoralWalkEnv(gym.Env):
             self._push_left -= 1
             if self._push_left == 0:
                 sim.push(None)
-        sim.finish_step(np.concatenate([tau_h, clipped]), self.n_substeps)
-        self._last_action = clipped
+        self._last_action = self._actuate(tau_h, clipped)
         self._time += self.dt
 
         self._contacts = sim.contacts()

@@ -19,7 +19,7 @@ ACTUATED_JOINTS = HUMAN_JOINTS + PROSTHESIS_JOINTS
 """Actuator order: the human's four joints, then prosthesis knee and ankle (``data.ctrl`` layout)."""
 
 _SEGMENT_RADIUS = {"torso": 0.10, "l_thigh": 0.06, "r_thigh": 0.06, "l_shank": 0.045,
-                   "p_thigh": 0.045, "p_shank": 0.03, "l_foot": 0.03, "p_foot": 0.03}
+                   "p_thigh": 0.045, "p_shank": 0.03, "r_shank": 0.045, "l_foot": 0.03, "p_foot": 0.03}
 _RGBA_HUMAN = (0.80, 0.62, 0.50, 1.0)
 _RGBA_DEVICE = (0.25, 0.35, 0.55, 1.0)
 

@@ -96,6 +96,14 @@ def prosthesis_model(body_model: BodyModel) -> pin.Model:
     return _build(bodies, SUBSYSTEM_BASE, body_model, "p_thigh", "prosthesis_subsystem")
 
 
+def transtibial_prosthesis_model(body_model: BodyModel) -> pin.Model:
+    """Transtibial prosthesis ``q = (x_AP, z_AP, θ, φ)``: planar floating base at the socket (the
+    amputation place, AP) carrying the prosthesis shank, then the ankle φ — Heidarzadeh et al. 2019
+    eq. 1 (their ``q = [x, y, θ, φ]``), built from :func:`prosthenv.params.build_transtibial_body`."""
+    bodies = [body_model.body(n) for n in ("p_shank", "p_foot")]
+    return _build(bodies, SUBSYSTEM_BASE, body_model, "p_shank", "transtibial_prosthesis")
+
+
 def subsystem_state(model_full: pin.Model, data_full: pin.Data, q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Map full-model (q, v) to the prosthesis subsystem's (q_s, v_s) (socket pose + prosthesis joints)."""
     fid = model_full.getFrameId("socket")

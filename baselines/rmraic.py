@@ -1,0 +1,179 @@
+"""``rmraic``: robust model-reference adaptive impedance control of a powered ankle (Heidarzadeh et al.
+2019, "H19", Sec. 3, eqs. 11–23; ``../shared/reference/heidarzadeh-2019-azimi-2019.md`` §1.3), for
+``prosthenv/TranstibialWalk-v0``.
+
+Reference impedance model (eq. 11), integrated by the controller at the control rate:
+
+    I_d (φ̈_m − φ̈_d) + C_d (φ̇_m − φ̇_d) + K_d (φ_m − φ_d) = τ_ext
+
+with φ_d the reference ankle angle at the device's phase and τ_ext the ground moment about the ankle
+(the insole's pitch moment). Law (eqs. 16–23) on the prosthesis model ``q = (x, y, θ, φ)``
+(:func:`prosthenv.model.pinocchio_model.transtibial_prosthesis_model`):
+
+    s   = (φ̇ − φ̇_m) + λ' (φ − φ_m)                                                   (19)
+    v   = [ẋ, ẏ, θ̇, φ̇_m − λ'(φ − φ_m)],  v₁ = [0, 0, 0, φ̈_d − (C_d(φ̇−φ̇_d) + K_d(φ−φ_d) − τ_ext)/I_d
+                                                        + λ'''²(φ − φ_m)]               (18)
+    u_R = −γ̂ sat(s/Φ) − k₁ s / (s² + k₂)                                               (17)
+    τ_ankle = Y(q, q̇, v₁, v) θ̂ + G_e + u_R                                              (16, 23)
+    dθ̂/dt = −Γ Yᵀ s  (21),   dγ̂/dt = |s| outside the boundary layer |s| > Φ, 0 inside  (22)
+
+``λ'''² = K_d/I_d − λ'²`` (the printed (A7)/(A14) have λ''² — a typo, see the reference notes); ẋ, ẏ do
+not enter (the first two columns of C vanish) and are 0; θ, θ̇ are the socket IMU's pitch and rate.
+The regressor is the Slotine–Li regressor of :mod:`prosthenv.baselines.adaptive` (foot parameters and
+the reflected motor inertia), ``θ̂(0) = 1.1 θ`` (H19: a 10 % initial error), ``γ̂(0) = 0``. ``G_e = 0``: our
+device has no parallel spring (H19 gives no formula for theirs).
+
+Published: I_d = 20, C_d = 120, K_d = 196.2, λ' = 3 (λ''' = 0.9), Γ = 50 I, Φ = 0.05. Ours (H19 gives
+none): k₁, k₂ (:class:`RMRAICConfig`); the torque is clipped to the device limit.
+
+With the SEA (``sea=True``) the law's ankle torque is the spring-moment command of an inner motor loop
+(:class:`SEAInnerLoop`): ``θ_L* = φ + atan(τ*/(K_s r²))`` (eq. 7 inverted), ``T_m = (τ* + k_p(θ_L* − θ_L)
++ k_d(φ̇ − θ̇_L)) / (η N)`` — the motor position loop drives the spring deflection.
+
+Diagnostics: ``last_diagnostics["impedance_error"] = φ − φ_m`` (H19 Fig. 8's tracking error) and the
+estimates θ̂, γ̂ in :attr:`param_log` every ``log_every`` steps.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+from prosthenv.baselines.adaptive import SlotineLiRegressor, sat, true_parameters
+from prosthenv.baselines.desired import DesiredJoints
+from prosthenv.envs.observation import index
+from prosthenv.model.pinocchio_model import transtibial_prosthesis_model
+from prosthenv.reference import GaitReference
+
+ANKLE_JOINT = 4  # Pinocchio joint id of the ankle in the transtibial prosthesis model
+
+
+@dataclass(frozen=True)
+class RMRAICConfig:
+    """H19's published numbers and our choices for what it leaves open (marked)."""
+
+    inertia: float = 2.0  # I_d [kg·m²]; re-tuned (H19: 20), see RMRAIC_H19
+    damping: float = 40.0  # C_d [kg·m²/s]; re-tuned (H19: 120)
+    stiffness: float = 800.0  # K_d [kg·m²/s²]; re-tuned (H19: 196.2)
+    lam: float = 10.0  # λ' = C_d / (2 I_d) [1/s]; re-tuned (H19: 3); λ''' = (K_d/I_d − λ'²)^½ = 17.3 (H19: 0.9)
+    gamma: float = 1e-3  # Γ = γ I; re-tuned (H19: 50)
+    boundary: float = 0.05  # Φ, boundary layer on s (H19)
+    k1: float = 10.0  # ours: slope k₁/k₂ = 10 N·m·s/rad at s = 0, max |k₁ s/(s²+k₂)| = k₁/(2√k₂) = 5 N·m
+    k2: float = 1.0  # ours
+    gamma_max: float = 0.5  # ours: cap on γ̂ [N·m] (H19: none)
+    ground_feedforward: bool = True  # ours: cancel the measured ground moment, τ −= τ_ext
+    adapt_in_stance: bool = False  # ours: θ̂ and γ̂ adapt in swing only
+    param_error: float = 0.10  # θ̂(0) = (1 + err) θ
+    sea_kp: float = 0.0  # ours: SEA motor-angle loop [N·m/rad, load side]
+    sea_kd: float = 10.0  # ours: spring deflection-rate damping [N·m·s/rad]
+    log_every: int = 10
+
+    def __post_init__(self) -> None:
+        for k in ("inertia", "damping", "stiffness", "lam", "gamma", "boundary", "k2"):
+            if getattr(self, k) <= 0:
+                raise ValueError(f"RMRAIC {k} must be > 0, got {getattr(self, k)}")
+        if self.stiffness / self.inertia < self.lam**2:
+            raise ValueError("RMRAIC needs K_d/I_d >= λ'² (complex or double poles −λ' ± iλ''', eqs. 12–14)")
+
+
+#: H19's published numbers (Sec. 4.1–4.2) with our k₁, k₂ and none of our other changes.
+RMRAIC_H19 = RMRAICConfig(inertia=20.0, damping=120.0, stiffness=196.2, lam=3.0, gamma=50.0, k1=10.0, k2=1.0,
+                          gamma_max=math.inf, ground_feedforward=False, adapt_in_stance=True)
+
+
+class SEAInnerLoop:
+    """Spring-moment command τ* → SEA motor torque (ours; H19 has no motor loop): the static motor torque
+    of eq. 6 at rest, ``τ*/(η N)``, plus a motor-angle loop towards ``θ_L* = φ + atan(τ*/(K_s r²))`` (eq. 7
+    inverted) and damping of the spring's deflection rate:
+    ``T_m = (τ* + k_p (θ_L* − θ_L) + k_d (φ̇ − θ̇_L)) / (η N)``."""
+
+    def __init__(self, env: gym.Env, config: RMRAICConfig, mode: str) -> None:
+        self.p = env.unwrapped.device
+        self.c = config
+        self._i = (index("motor_angle", mode), index("motor_velocity", mode))
+
+    def __call__(self, tau: float, phi: float, phi_dot: float, o: np.ndarray) -> float:
+        p, c = self.p, self.c
+        k = (p.sea_k_flexion if tau >= 0.0 else p.sea_k_extension) * p.sea_r**2
+        theta_cmd = phi + math.atan(tau / k)
+        theta, omega = o[self._i[0]], o[self._i[1]]
+        return (tau + c.sea_kp * (theta_cmd - theta) + c.sea_kd * (phi_dot - omega)) / (p.sea_efficiency * p.sea_ratio)
+
+
+class RMRAICPolicy:
+    """Stateful (impedance-model state, θ̂, γ̂): :meth:`reset` every episode."""
+
+    def __init__(self, env: gym.Env, config: RMRAICConfig | None = None) -> None:
+        u = env.unwrapped
+        if env.action_space.shape != (1,) or not hasattr(u, "device"):
+            raise ValueError("rmraic controls a powered ankle: use prosthenv/TranstibialWalk-v0 "
+                             f"(got action space {env.action_space})")
+        self.config = c = config or RMRAICConfig()
+        self.model = transtibial_prosthesis_model(u.controller_body_model)
+        self.regressor = SlotineLiRegressor(self.model, (ANKLE_JOINT,))
+        self.theta_true = true_parameters(self.model, (ANKLE_JOINT,))
+        self.theta0 = (1.0 + c.param_error) * self.theta_true
+        self.lam3_sq = c.stiffness / c.inertia - c.lam**2
+        self.dt = float(u.dt)
+        mode = u.obs_mode
+        self._i = {n: index(n, mode) for n in ("ankle_angle", "ankle_velocity", "imu_pitch", "imu_pitch_rate",
+                                                "insole_my", "domain")}
+        self.desired = DesiredJoints(GaitReference(u.controller_body_model), self.dt, mode)
+        self.sea = SEAInnerLoop(env, c, mode) if getattr(u, "sea_enabled", False) else None
+        self.u_max = float(env.action_space.high[0])
+        self.tau_max = float(u.device.torque_peak)
+        self.reset()
+
+    def reset(self) -> None:
+        self.theta_hat = self.theta0.copy()
+        self.gamma_hat = 0.0
+        self.phi_m: float | None = None
+        self.phi_m_dot = 0.0
+        self.desired.reset()
+        self._k = 0
+        self.param_log: list[tuple[float, np.ndarray, float]] = []
+
+    def predict(self, observation: np.ndarray, state: Any = None, episode_start: Any = None,
+                deterministic: bool = True) -> tuple[np.ndarray, Any]:
+        c, i = self.config, self._i
+        o = np.asarray(observation, dtype=np.float64)
+        phi, phi_dot = o[i["ankle_angle"]], o[i["ankle_velocity"]]
+        tau_ext = o[i["insole_my"]]
+        qd, vd, ad = self.desired(o)
+        phi_d, phi_d_dot, phi_d_dd = qd[1], vd[1], ad[1]
+        if self.phi_m is None:  # the reference model starts where the ankle is
+            self.phi_m, self.phi_m_dot = float(phi), float(phi_d_dot)
+        em, em_dot = phi - self.phi_m, phi_dot - self.phi_m_dot
+        s = em_dot + c.lam * em  # eq. 19
+        v4 = self.phi_m_dot - c.lam * em
+        v1_4 = phi_d_dd - (c.damping * (phi_dot - phi_d_dot) + c.stiffness * (phi - phi_d) - tau_ext) / c.inertia \
+            + self.lam3_sq * em  # eq. 18 (λ''' as in the text; (A7)/(A14) print λ'')
+        q = np.array([0.0, 0.0, o[i["imu_pitch"]], phi])
+        qdot = np.array([0.0, 0.0, o[i["imu_pitch_rate"]], phi_dot])
+        v = qdot.copy()
+        v[3] = v4
+        Y = self.regressor(q, qdot, v, np.array([0.0, 0.0, 0.0, v1_4]))[0]
+        u_r = -self.gamma_hat * float(sat(np.array(s / c.boundary))) - c.k1 * s / (s * s + c.k2)  # eq. 17
+        tau = Y @ self.theta_hat + u_r  # eqs. 16, 23 (G_e = 0)
+        if c.ground_feedforward:
+            tau -= tau_ext
+        tau = float(np.clip(tau, -self.tau_max, self.tau_max))
+        # Adaptation (eqs. 21–22), then the reference model (eq. 11) one step ahead.
+        if c.adapt_in_stance or o[i["domain"]] < 0.5:
+            self.theta_hat = self.theta_hat - self.dt * c.gamma * Y * s
+            if abs(s) > c.boundary:
+                self.gamma_hat = min(self.gamma_hat + self.dt * abs(s), c.gamma_max)
+        phi_m_dd = phi_d_dd + (tau_ext - c.damping * (self.phi_m_dot - phi_d_dot)
+                               - c.stiffness * (self.phi_m - phi_d)) / c.inertia
+        self.phi_m_dot += self.dt * phi_m_dd
+        self.phi_m += self.dt * self.phi_m_dot
+        if self._k % c.log_every == 0:
+            self.param_log.append((self._k * self.dt, self.theta_hat.copy(), self.gamma_hat))
+        self._k += 1
+        self.last_diagnostics = {"impedance_error": float(em), "gamma_hat": self.gamma_hat}
+        cmd = self.sea(tau, phi, phi_dot, o) if self.sea is not None else tau
+        return np.array([np.clip(cmd, -self.u_max, self.u_max)], dtype=np.float32), state

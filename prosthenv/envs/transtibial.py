@@ -1,0 +1,101 @@
+"""``prosthenv/TranstibialWalk-v0``: a transtibial amputee with a powered ankle (Heidarzadeh et al. 2019).
+
+Everything as in :mod:`prosthenv.envs.transfemoral` (the same simulator, virtual human, terrain,
+surfaces, sensors, disturbances, metrics) except the body and the actuator:
+
+* Body (:func:`prosthenv.params.build_transtibial_body`): an intact thigh and the amputee's **own knee**
+  on the prosthesis side (``p_knee``, driven by the virtual human like its other joints), the residual
+  shank down to the socket (AP), then H19's prosthesis (Table IV): shank 0.24 m / 1.74 kg rigidly
+  attached at the AP and a powered ankle ``p_ankle`` with a 1.09 kg foot.
+* Action: ``Box(-150, 150, (1,))`` — the ankle torque [N·m] (+ dorsiflexing); with ``sea=True`` the
+  **motor torque** [N·m] of H19's series-elastic actuator (Table V; ``Box(-1.58, 1.58, (1,))`` =
+  150 N·m / (η N)) and the ankle receives the spring moment (:mod:`prosthenv.sea`).
+* Observation: the transfemoral fields (:data:`prosthenv.envs.observation.PROSTHESIS_FIELDS`); the
+  IMU and load cell now sit at the socket on the shank (the IMU pitch is H19's shank angle θ), the
+  knee channels are the intact knee (as a thigh–shank IMU pair would estimate it). With ``sea=True``
+  (``obs_mode`` "sea") two fields follow: ``motor_angle`` θ_L = θ_m/N [rad] and ``motor_velocity``.
+* ``info["torque"]`` is ``[0, ankle torque]`` (the knee is the human's), so the effort and work
+  metrics count the device only; ``info["motor_torque"]`` is the SEA command (``sea=True``) and
+  ``info["motor_torque_h19"]`` H19's eq. 6 motor torque of the applied ankle torque. The knee RMSE in
+  the metrics is the human's own knee tracking; the ankle RMSE is the device's.
+
+Version history: v0 first release.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from prosthenv.envs.observation import OBS_MODES
+from prosthenv.envs.transfemoral import TransfemoralWalkEnv
+from prosthenv.params import TranstibialProsthesis, build_transtibial_body
+from prosthenv.sea import SeriesElasticActuator
+
+
+class TranstibialWalkEnv(TransfemoralWalkEnv):
+    """See the module docstring. Extra kwarg ``sea`` (bool, default False)."""
+
+    OBS_MODES_ALLOWED = ("prosthesis", "intent", "sea")  # "full" carries the transfemoral human's 4 torques
+
+    def __init__(self, sea: bool = False, obs_mode: str = "prosthesis", **kwargs) -> None:
+        if not isinstance(sea, bool):
+            raise ValueError(f"sea must be True or False, got {sea!r}")
+        if sea and obs_mode not in ("prosthesis", "sea"):
+            raise ValueError(f"with sea=True the observation is obs_mode='sea' (prosthesis fields + motor state), "
+                             f"got obs_mode={obs_mode!r}")
+        if not sea and obs_mode == "sea":
+            raise ValueError("obs_mode='sea' needs sea=True")
+        self.sea_enabled = sea
+        self.device = TranstibialProsthesis()
+        super().__init__(obs_mode="sea" if sea else obs_mode, **kwargs)
+        limit = self.device.motor_torque_limit if sea else self.device.torque_peak
+        self.torque_limit = np.array([limit])
+        self.action_space = type(self.action_space)(-self.torque_limit.astype(np.float32),
+                                                    self.torque_limit.astype(np.float32), dtype=np.float32)
+        self.sea = SeriesElasticActuator(self.device)
+        self._motor_cmd = 0.0
+        self.ACTION_DOC = "[SEA motor torque] in N·m" if sea else "[ankle torque] in N·m"
+
+    def _body(self, subject):
+        return build_transtibial_body(subject, self.device, sea=self.sea_enabled)
+
+    def reset(self, *, seed=None, options=None):
+        obs, info = super().reset(seed=seed, options=options)
+        self.sea.reset(float(self.sim.qpos[8]), float(self.sim.qvel[8]))
+        self._motor_cmd = 0.0
+        if self.sea_enabled:
+            obs = self._observation()
+        return obs, info
+
+    def _actuate(self, tau_h: np.ndarray, command: np.ndarray) -> np.ndarray:
+        sim = self.sim
+        if not self.sea_enabled:
+            sim.finish_step(np.concatenate([tau_h, command]), self.n_substeps)
+            return np.array([0.0, float(command[0])])
+        # SEA in the loop: the ankle gets the spring moment, updated at every physics step.
+        tm, h = float(command[0]), 1.0 / self._physics_hz
+        self._motor_cmd = tm
+        applied = [self.sea.step(tm, float(sim.qpos[8]), h)]
+
+        def hook() -> None:
+            tau = self.sea.step(tm, float(sim.qpos[8]), h)
+            sim.data.ctrl[5] = tau
+            applied.append(tau)
+
+        sim.finish_step(np.concatenate([tau_h, applied[:1]]), self.n_substeps, substep_hook=hook)
+        return np.array([0.0, float(np.mean(applied))])
+
+    def _observation(self) -> np.ndarray:
+        obs = super()._observation()
+        if self.sea_enabled:
+            obs[len(OBS_MODES["prosthesis"]):] = (self.sea.theta, self.sea.omega)
+        return obs
+
+    def _info(self, fall: bool, terms: dict) -> dict:
+        info = super()._info(fall, terms)
+        phi, tau = float(self.sim.qpos[8]), float(self._last_action[1])
+        theta_l = self.sea.theta if self.sea_enabled else phi
+        info["motor_torque_h19"] = SeriesElasticActuator.motor_torque_h19(self.device, tau, theta_l, phi)
+        if self.sea_enabled:
+            info["motor_torque"] = self._motor_cmd
+        return info

@@ -1,0 +1,68 @@
+"""prosthenv/TranstibialWalk-v0 (Heidarzadeh et al. 2019 geometry, optional SEA) and rmraic."""
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+
+from prosthenv.baselines import make_policy
+from prosthenv.evaluate import evaluate
+from prosthenv.params import TranstibialProsthesis, build_transtibial_body, make_subject
+from prosthenv.sea import SeriesElasticActuator
+
+TT = "prosthenv/TranstibialWalk-v0"
+
+
+@pytest.mark.parametrize("sea", [False, True])
+def test_check_env_and_spaces(sea):
+    env = gym.make(TT, sea=sea)
+    check_env(env.unwrapped, skip_render_check=True)
+    assert env.action_space.shape == (1,)
+    assert env.observation_space.shape == ((21,) if sea else (19,))
+    with pytest.raises(ValueError, match=r"shape \(1,\)"):
+        env.reset(seed=0)
+        env.step(np.zeros(2))
+    env.close()
+
+
+def test_body_uses_the_published_prosthesis_and_the_human_drives_the_knee(make_env):
+    b = build_transtibial_body(make_subject("S1"))
+    p = TranstibialProsthesis()
+    assert b.body("p_shank").mass == p.shank_mass == 1.74 and b.body("p_foot").mass == 1.09
+    assert b.body("p_foot").pos == (0.0, -0.24)
+    env = gym.make(TT, subject="S1")
+    u = env.unwrapped
+    assert list(u.human.human_dof) == [3, 4, 5, 6, 7] and list(u.human.pros_dof) == [8]
+    env.reset(seed=0)
+    _, _, _, _, info = env.step(np.array([5.0], dtype=np.float32))
+    assert info["torque"][0] == 0.0 and info["torque"][1] == 5.0  # the knee is the human's
+    env.close()
+
+
+def test_sea_spring_law_and_motor_dynamics():
+    p = TranstibialProsthesis()
+    sea = SeriesElasticActuator(p)
+    sea.reset(0.1)
+    assert sea.spring_torque(0.1) == 0.0
+    sea.theta = 0.11
+    assert sea.spring_torque(0.1) == pytest.approx(p.sea_k_flexion * p.sea_r**2 * np.tan(0.01))
+    sea.theta = 0.09
+    assert sea.spring_torque(0.1) == pytest.approx(p.sea_k_extension * p.sea_r**2 * np.tan(-0.01))
+    sea.reset(0.0)  # a constant motor torque settles where the spring holds it: τ_s = η N T_m
+    for _ in range(100000):  # 10 s: the lightly damped spring–motor mode has decayed
+        sea.step(0.5, 0.0, 1e-4)
+    assert sea.spring_torque(0.0) == pytest.approx(p.sea_efficiency * p.sea_ratio * 0.5, rel=1e-3)
+
+
+@pytest.mark.parametrize("sea", [False, True])
+def test_rmraic_walks_and_tracks_its_impedance_model(sea):
+    doc = evaluate("rmraic", TT, {"subject": "S1", "sea": sea}, episodes=1, strides=6, seed=0)
+    s = doc["summary"]
+    assert s["fall_rate"] == 0.0 and s["rmse_ankle"] < 0.2
+
+
+def test_rmraic_refuses_the_transfemoral_env(make_env):
+    with pytest.raises(ValueError, match="TranstibialWalk"):
+        make_policy("rmraic", make_env())
+    with pytest.raises(ValueError, match="SEA motor torque"):
+        make_policy("pd", gym.make(TT, sea=True))
