@@ -46,6 +46,25 @@ _REGISTRY["rmraic-h19"] = lambda env: RMRAICPolicy(env, RMRAIC_H19)  # the publi
 POLICY_ENV_KWARGS: dict[str, dict] = {"idclfqp-oracle": {"obs_mode": "full"}, "pd-mode": {"obs_mode": "intent"}}
 
 
+TRANSTIBIAL_ENV = "prosthenv/TranstibialWalk-v0"
+#: Policies that only run on some env ids (the rest command the transfemoral knee + ankle and run on
+#: every transfemoral id); on the transtibial (ankle-only) id only these and ``passive`` / ``pd`` run.
+POLICY_ENVS: dict[str, tuple[str, ...]] = {"rmraic": (TRANSTIBIAL_ENV,), "rmraic-h19": (TRANSTIBIAL_ENV,)}
+_ANKLE_ONLY_OK = ("passive", "pd")
+
+
+def supports(policy: str, env_id: str, env_kwargs: dict | None = None) -> bool:
+    """Can ``policy`` run on ``env_id`` with ``env_kwargs``? With the transtibial SEA the action is a motor
+    torque: only ``passive`` and the rmraic controllers (``sb3:`` agents: assumed yes everywhere)."""
+    if (env_kwargs or {}).get("sea") and not policy.startswith(SB3_PREFIX):
+        return policy in ("passive", "rmraic", "rmraic-h19")
+    if policy in POLICY_ENVS:
+        return env_id in POLICY_ENVS[policy]
+    if env_id == TRANSTIBIAL_ENV:
+        return policy in _ANKLE_ONLY_OK or policy.startswith(SB3_PREFIX)
+    return True
+
+
 def register_policy(name: str, factory: Callable[[gym.Env], Policy]) -> None:
     """Add a policy factory ``factory(env) -> Policy`` under ``name``."""
     if name in _REGISTRY:

@@ -23,8 +23,21 @@ The regressor is the Slotine–Li regressor of :mod:`prosthenv.baselines.adaptiv
 the reflected motor inertia), ``θ̂(0) = 1.1 θ`` (H19: a 10 % initial error), ``γ̂(0) = 0``. ``G_e = 0``: our
 device has no parallel spring (H19 gives no formula for theirs).
 
-Published: I_d = 20, C_d = 120, K_d = 196.2, λ' = 3 (λ''' = 0.9), Γ = 50 I, Φ = 0.05. Ours (H19 gives
-none): k₁, k₂ (:class:`RMRAICConfig`); the torque is clipped to the device limit.
+Published: I_d = 20, C_d = 120, K_d = 196.2, λ' = 3 (λ''' = 0.9), Γ = 50 I, Φ = 0.05 (``rmraic-h19``,
+:data:`RMRAIC_H19`, with our k₁, k₂). H19 ran a continuous-time Simulink model with a computed-torque
+human; on our 200 Hz device that walks with the virtual human, the published law falls within the
+first stride. ``rmraic`` (the defaults of :class:`RMRAICConfig`) changes, each measured on S1:
+
+* the measured ground moment τ_ext is fed forward (``τ −= τ_ext``): H19 treats ``Jᵀ F_e`` as a bounded
+  disturbance that γ̂ sat(s/Φ) must dominate — ≈ 100 N·m in stance, i.e. a slope γ̂/Φ ≈ 2000 N·m·s/rad,
+  unstable at 200 Hz on the swinging foot (J ≈ 0.11 kg·m², stable below ≈ 2J/Δt = 44); without it the
+  ankle collapsed in the first stance;
+* γ̂ is capped at 0.5 N·m (slope 10) and θ̂, γ̂ adapt in swing only, with Γ = 10⁻³ I: with Γ = 50 (and 1,
+  0.05) the estimate diverged (‖θ̂ − θ‖/‖θ‖ = 4–2500) and the walker fell within 0–3 strides;
+* a stiffer reference impedance I_d = 2, C_d = 40, K_d = 800 (λ' = 10, λ''' = 17.3, ζ = 0.71): with the
+  published I_d = 20, K_d = 196.2 (0.5 Hz) the impedance model lets the ankle yield 0.2–0.3 rad from
+  the reference under the stance moment (ankle RMSE 0.27 rad, falls by stride 5–10);
+* k₁, k₂ (H19 gives none) as in :class:`RMRAICConfig`; the torque is clipped to the device limit; G_e = 0.
 
 With the SEA (``sea=True``) the law's ankle torque is the spring-moment command of an inner motor loop
 (:class:`SEAInnerLoop`): ``θ_L* = φ + atan(τ*/(K_s r²))`` (eq. 7 inverted), ``T_m = (τ* + k_p(θ_L* − θ_L)
@@ -62,7 +75,10 @@ class RMRAICConfig:
     lam: float = 10.0  # λ' = C_d / (2 I_d) [1/s]; re-tuned (H19: 3); λ''' = (K_d/I_d − λ'²)^½ = 17.3 (H19: 0.9)
     gamma: float = 1e-3  # Γ = γ I; re-tuned (H19: 50)
     boundary: float = 0.05  # Φ, boundary layer on s (H19)
-    k1: float = 10.0  # ours: slope k₁/k₂ = 10 N·m·s/rad at s = 0, max |k₁ s/(s²+k₂)| = k₁/(2√k₂) = 5 N·m
+    k1: float = 20.0  # ours: slope k₁/k₂ = 20 N·m·s/rad at s = 0, max |k₁ s/(s²+k₂)| = k₁/(2√k₂) = 10 N·m
+    # (S1 seeds 0–1, 6 strides, max / RMS |φ − φ_m| after stride 1: k₁ = 10: 0.11 / 0.026; 20: 0.075 / 0.014;
+    # 30 (k₂ 1.5): a fall; 40 (k₂ 2): 0.089 / 0.019 — the 200 Hz loop on the 0.11 kg·m² swinging foot
+    # limits the slope to ≈ 2 J / Δt ≈ 44 N·m·s/rad)
     k2: float = 1.0  # ours
     gamma_max: float = 0.5  # ours: cap on γ̂ [N·m] (H19: none)
     ground_feedforward: bool = True  # ours: cancel the measured ground moment, τ −= τ_ext

@@ -142,8 +142,12 @@ def summarize(episodes: list[dict]) -> dict:
 def evaluate(policy_name: str, env_id: str, env_kwargs: dict[str, Any] | None = None, episodes: int = 5,
              strides: int = 100, seed: int = 0, progress: bool = False) -> dict:
     """Run ``episodes`` episodes (episode i seeded ``seed + i``) of at most ``strides`` strides."""
-    from prosthenv.baselines import POLICY_ENV_KWARGS, make_policy
+    from prosthenv.baselines import POLICY_ENV_KWARGS, list_policies, make_policy, supports
 
+    if not supports(policy_name, env_id, env_kwargs):
+        ok = [p for p in list_policies() if supports(p, env_id, env_kwargs)]
+        raise ValueError(f"policy {policy_name!r} does not run on {env_id} with {env_kwargs or {}}; "
+                         f"policies that do: {ok}")
     kwargs = {**POLICY_ENV_KWARGS.get(policy_name, {}), **(env_kwargs or {})}
     kwargs["max_strides"] = strides
     env = gym.make(env_id, **kwargs)

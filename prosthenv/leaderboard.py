@@ -32,11 +32,22 @@ TERRAIN_CONDITIONS = {
     "grass-S1": {"env_id": _E, "env_kwargs": {"subject": "S1", "surface": "grass"}},
     "sidewalk-S1": {"env_id": _E, "env_kwargs": {"subject": "S1", "surface": "sidewalk"}},
 }
+_TT = "prosthenv/TranstibialWalk-v0"
+TRANSTIBIAL_CONDITIONS = {
+    "tt-flat-S1": {"env_id": _TT, "env_kwargs": {"subject": "S1"}},
+    "tt-sine-S1": {"env_id": _TT, "env_kwargs": {"subject": "S1", "terrain": "heidarzadeh"}},
+    "tt-sea-S1": {"env_id": _TT, "env_kwargs": {"subject": "S1", "sea": True}},
+}
 SUITES: dict[str, dict[str, Any]] = {
     "quick": {"version": 2, "episodes": 3, "seed": 0, "strides": 20, "conditions": FLAT_CONDITIONS,
               "description": "flat ground, S1 and S2, 3 episodes of at most 20 strides (about a minute on 2 cores)"},
     "full": {"version": 2, "episodes": 5, "seed": 0, "strides": 100, "conditions": FLAT_CONDITIONS,
              "description": "flat ground, S1 and S2, 5 episodes of at most 100 strides (the reference leaderboard)"},
+    "transtibial": {"version": 1, "stem": "leaderboard_transtibial", "episodes": 5, "seed": 0, "strides": 40,
+                    "conditions": TRANSTIBIAL_CONDITIONS,
+                    "description": "TranstibialWalk-v0 (powered ankle, Heidarzadeh et al. 2019), S1: flat, the "
+                                   "0.04 sin(2x) profile, and flat with the series-elastic actuator; 5 episodes "
+                                   "of at most 40 strides"},
     "terrain": {"version": 1, "stem": "leaderboard_terrain", "episodes": 3, "seed": 0, "strides": 20, "conditions": TERRAIN_CONDITIONS,
                 "description": "S1 on ±2 cm rough ground, ±3° ramps, grass and sidewalk; 3 episodes of at most 20 strides"},
 }
@@ -95,6 +106,8 @@ def run_suite(suite_name: str, policies: list[str], out: str = "results", worker
     jobs, skipped = [], 0
     for policy in policies:
         for condition, spec in suite["conditions"].items():
+            if not runs_on(policy, spec):
+                continue  # e.g. a knee–ankle controller on the ankle-only transtibial id
             path = run_path(out, suite_name, policy, condition)
             if _done(path, suite["version"]):
                 skipped += 1
@@ -115,6 +128,13 @@ def run_suite(suite_name: str, policies: list[str], out: str = "results", worker
                 log(progress_line(done, len(jobs), skipped, time.perf_counter() - t0,
                                   f"{policy} on {condition} ({wall:.0f} s)"))
     return write_tables(suite_name, policies, out)
+
+
+def runs_on(policy: str, spec: dict) -> bool:
+    """Does ``policy`` apply to a condition (:func:`prosthenv.baselines.supports`)?"""
+    from prosthenv.baselines import supports
+
+    return supports(policy, spec["env_id"], spec["env_kwargs"])
 
 
 def progress_line(done: int, todo: int, skipped: int, elapsed: float, what: str, width: int = 20) -> str:

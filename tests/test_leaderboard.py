@@ -43,3 +43,15 @@ def test_second_run_recomputes_nothing_and_tables_rank(tiny_suite, tmp_path):
 def test_unknown_suite_is_a_clear_error(tmp_path):
     with pytest.raises(ValueError, match="unknown suite"):
         lb.run_suite("nope", ["pd"], str(tmp_path))
+
+
+def test_policies_run_only_on_envs_they_support(monkeypatch, tmp_path):
+    """A knee–ankle controller is not run on the ankle-only transtibial id (nor pd with the SEA)."""
+    tt = "prosthenv/TranstibialWalk-v0"
+    suite = {"version": 1, "description": "test", "episodes": 1, "seed": 0, "strides": 1,
+             "conditions": {"tt": {"env_id": tt, "env_kwargs": {"subject": "S1"}},
+                            "tt-sea": {"env_id": tt, "env_kwargs": {"subject": "S1", "sea": True}}}}
+    monkeypatch.setitem(lb.SUITES, "tiny-tt", suite)
+    board = lb.run_suite("tiny-tt", ["adc", "pd", "rmraic"], str(tmp_path), workers=1, log=lambda m: None)
+    assert sorted(r["policy"] for r in board["conditions"]["tt"]) == ["pd", "rmraic"]
+    assert [r["policy"] for r in board["conditions"]["tt-sea"]] == ["rmraic"]

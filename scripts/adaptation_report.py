@@ -1,0 +1,161 @@
+"""Adaptive controllers: tracking per stride and parameter-estimate convergence plots.
+
+1. ``rmraic`` on ``prosthenv/TranstibialWalk-v0`` (S1, seeds 0–4, ``--strides`` strides) on flat ground
+   and on Heidarzadeh et al.'s ``0.04 sin(2x)`` profile, with and without the SEA: per stride the
+   maximum and RMS of H19's tracking error φ − φ_m (the impedance model) and the RMSE against the
+   reference φ_d; the acceptance number is the maximum |φ − φ_m| over all strides after the first.
+2. Estimates θ̂ / θ (rmraic) and p̂ / p (adc, rsac, aic on TransfemoralWalk-v0, S1 seed 0) over time,
+   as PNGs.
+
+    python scripts/adaptation_report.py --out results/adaptation --strides 20
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import time
+from multiprocessing import Pool
+
+import numpy as np
+
+CONDITIONS = [(terrain, sea) for terrain in ("flat", "heidarzadeh") for sea in (False, True)]
+
+
+def _rmraic(task: tuple) -> dict:
+    import gymnasium as gym
+
+    import prosthenv  # noqa: F401
+    from prosthenv.baselines import make_policy
+
+    terrain, sea, seed, strides = task
+    env = gym.make("prosthenv/TranstibialWalk-v0", subject="S1", terrain=terrain, sea=sea, max_strides=strides)
+    pol = make_policy("rmraic", env)
+    obs, _ = env.reset(seed=seed)
+    pol.reset()
+    em, ed, st = [], [], []
+    while True:
+        a, _ = pol.predict(obs)
+        obs, _, term, trunc, info = env.step(a)
+        em.append(pol.last_diagnostics["impedance_error"])
+        ed.append(info["actual"][1] - info["desired"][1])
+        st.append(info["strides"])
+        if term or trunc:
+            break
+    em, ed, st = np.abs(em), np.abs(ed), np.asarray(st)
+    per = [{"stride": int(k), "max_impedance_error": float(em[st == k].max()),
+            "rms_impedance_error": float(np.sqrt(np.mean(em[st == k] ** 2))),
+            "rmse_reference": float(np.sqrt(np.mean(ed[st == k] ** 2)))} for k in np.unique(st)]
+    later = st >= 1
+    excited = np.abs(pol.theta_true) > 1e-9  # parameters that are zero in the planar model stay out of the plot
+    env.close()
+    return {"terrain": terrain, "sea": sea, "seed": seed, "fell": bool(term), "strides": int(info["strides"]),
+            "max_impedance_error_after_first": float(em[later].max()) if later.any() else None,
+            "rms_impedance_error_after_first": float(np.sqrt(np.mean(em[later] ** 2))) if later.any() else None,
+            "rmse_reference_after_first": float(np.sqrt(np.mean(ed[later] ** 2))) if later.any() else None,
+            "per_stride": per, "param_log": [(t, list(p[excited] / pol.theta_true[excited]), g)
+                                             for t, p, g in pol.param_log] if seed == 0 else None}
+
+
+def _azimi(task: tuple) -> dict:
+    import gymnasium as gym
+
+    import prosthenv  # noqa: F401
+    from prosthenv.baselines import make_policy
+    from prosthenv.evaluate import run_episode
+
+    law, strides = task
+    env = gym.make("prosthenv/TransfemoralWalk-v0", subject="S1", max_strides=strides)
+    pol = make_policy(law, env)
+    r = run_episode(env, pol, 0)
+    p = pol.p_true
+    excited = np.abs(p) > 1e-9
+    env.close()
+    return {"law": law, "fell": r["fell"], "strides": r["strides"],
+            "log": [(t, list(ph[excited] / p[excited])) for t, ph in pol.param_log]}
+
+
+def _plot(rm: dict, az: list[dict], out: str) -> list[str]:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    paths = []
+    fig, axes = plt.subplots(1, 2, figsize=(11, 3.8))
+    for k, key in enumerate(("flat|False", "flat|True")):
+        log = rm.get(key)
+        if not log:
+            continue
+        t = np.array([x[0] for x in log])
+        ratios = np.array([x[1] for x in log])
+        axes[k].plot(t, ratios, lw=0.8)
+        ax2 = axes[k].twinx()
+        ax2.plot(t, [x[2] for x in log], "k--", lw=1.2, label="γ̂ [N·m]")
+        ax2.set_ylabel("γ̂ [N·m] (dashed)")
+        axes[k].set_title(f"rmraic, flat, SEA {'on' if key.endswith('True') else 'off'}: θ̂ᵢ / θᵢ")
+        axes[k].set_xlabel("time [s]")
+        axes[k].axhline(1.0, color="grey", lw=0.5)
+    fig.tight_layout()
+    path = os.path.join(out, "rmraic_parameters.png")
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    paths.append(path)
+    fig, axes = plt.subplots(1, len(az), figsize=(4.2 * len(az), 3.6), squeeze=False)
+    for ax, d in zip(axes[0], az):
+        t = np.array([x[0] for x in d["log"]])
+        ax.plot(t, np.array([x[1] for x in d["log"]]), lw=0.8)
+        ax.axhline(1.0, color="grey", lw=0.5)
+        ax.set_title(f"{d['law']} (S1 seed 0): p̂ᵢ / pᵢ{' — fell' if d['fell'] else ''}")
+        ax.set_xlabel("time [s]")
+    fig.tight_layout()
+    path = os.path.join(out, "azimi_parameters.png")
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    paths.append(path)
+    return paths
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--out", default="results/adaptation")
+    ap.add_argument("--strides", type=int, default=20)
+    ap.add_argument("--seeds", type=int, default=5)
+    ap.add_argument("--workers", type=int, default=2)
+    a = ap.parse_args()
+    os.makedirs(a.out, exist_ok=True)
+    t0 = time.perf_counter()
+    tasks = [(t, s, seed, a.strides) for t, s in CONDITIONS for seed in range(a.seeds)]
+    with Pool(a.workers) as pool:
+        runs = pool.map(_rmraic, tasks, chunksize=1)
+        az = pool.map(_azimi, [(law, 40) for law in ("adc", "rsac", "aic")], chunksize=1)
+    rows, logs = [], {}
+    lines = ["| terrain | SEA | falls | max \\|φ − φ_m\\| after stride 1 (rad, worst seed) | RMS φ − φ_m after stride 1 | "
+             "RMSE vs reference after stride 1 |", "|---|---|---|---|---|---|"]
+    for terrain, sea in CONDITIONS:
+        rs = [r for r in runs if r["terrain"] == terrain and r["sea"] == sea]
+        vals = lambda k: [r[k] for r in rs if r[k] is not None]  # noqa: E731
+        row = {"terrain": terrain, "sea": sea, "fall_rate": float(np.mean([r["fell"] for r in rs])),
+               "max_impedance_error": max(vals("max_impedance_error_after_first"), default=None),
+               "rms_impedance_error": float(np.sqrt(np.mean(np.square(vals("rms_impedance_error_after_first"))))),
+               "rmse_reference": float(np.sqrt(np.mean(np.square(vals("rmse_reference_after_first")))))}
+        rows.append(row)
+        logs[f"{terrain}|{sea}"] = next(r["param_log"] for r in rs if r["seed"] == 0)
+        lines.append(f"| {terrain} | {'on' if sea else 'off'} | {row['fall_rate']:.2f} | {row['max_impedance_error']:.4f} "
+                     f"| {row['rms_impedance_error']:.4f} | {row['rmse_reference']:.4f} |")
+    plots = _plot(logs, az, a.out)
+    doc = {"command": f"python scripts/adaptation_report.py --out {a.out} --strides {a.strides} --seeds {a.seeds}",
+           "wall_s": time.perf_counter() - t0, "rmraic": rows,
+           "runs": [{k: v for k, v in r.items() if k != "param_log"} for r in runs],
+           "azimi": [{k: v for k, v in d.items() if k != "log"} for d in az], "plots": plots}
+    with open(os.path.join(a.out, "adaptation.json"), "w") as f:
+        json.dump(doc, f, indent=2)
+    with open(os.path.join(a.out, "rmraic_table.md"), "w") as f:
+        f.write("\n".join(lines) + "\n")
+    print("\n".join(lines))
+    print("plots:", ", ".join(plots))
+
+
+if __name__ == "__main__":
+    main()
