@@ -130,7 +130,7 @@ def _cmd_mdt(args: argparse.Namespace, kwargs: dict) -> int:
     docs = [mdt(args.policy, k, args.env, kwargs, args.strides, args.episodes, args.seed, progress=report) for k in kinds]
     for d in docs:
         unit = "m" if d["kind"] == "obstacle" else "N"
-        print(f"{args.policy} MDT {d['kind']}: {d['mdt']:g} {unit} ({len(d['trials'])} trials, "
+        print(f"{args.policy} MDT {d['kind']}: {'≥ ' if d['capped'] else ''}{d['mdt']:g} {unit} ({len(d['trials'])} trials, "
               f"{d['strides']} strides, seeds {d['seeds']})")
     if args.out:
         write_json({"policy": args.policy, "mdt": docs}, args.out)
@@ -169,6 +169,12 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
     return 0
 
 
+def _policy_env_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--policy", required=True, help="registered policy name (see `prosthenv list`) or sb3:PATH/model.zip")
+    p.add_argument("--env", default="prosthenv/TransfemoralWalk-v0", help="environment id")
+    p.add_argument("--env-kwargs", default="", help="JSON object of gymnasium.make kwargs")
+
+
 def main(argv: list[str] | None = None) -> int:
     import signal
 
@@ -178,9 +184,7 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="prosthenv", description="Prosthesis-control benchmark.")
     sub = parser.add_subparsers(dest="command", required=True)
     p = sub.add_parser("evaluate", help="run seeded episodes of a policy and write one JSON document")
-    p.add_argument("--policy", required=True, help="registered policy name (see `prosthenv list`)")
-    p.add_argument("--env", default="prosthenv/TransfemoralWalk-v0", help="environment id")
-    p.add_argument("--env-kwargs", default="", help="JSON object of gymnasium.make kwargs")
+    _policy_env_args(p)
     p.add_argument("--episodes", type=int, default=5)
     p.add_argument("--strides", type=int, default=100, help="max strides per episode")
     p.add_argument("--seed", type=int, default=0, help="episode i is seeded seed + i")
@@ -213,9 +217,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--eval-strides", type=int, default=20)
     p.set_defaults(func=_cmd_train)
     p = sub.add_parser("render", help="record an offscreen video of one seeded episode (MP4 or GIF)")
-    p.add_argument("--policy", required=True, help="registered policy name or sb3:PATH/model.zip")
-    p.add_argument("--env", default="prosthenv/TransfemoralWalk-v0", help="environment id")
-    p.add_argument("--env-kwargs", default="", help="JSON object of gymnasium.make kwargs")
+    _policy_env_args(p)
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--strides", type=int, default=5, help="max strides")
     p.add_argument("--fps", type=int, default=50)

@@ -58,11 +58,13 @@ def parse_disturbance(spec: dict | None) -> dict[str, float] | None:
 
 @dataclass
 class MDTResult:
-    """Largest tolerated value (no fall in any seed) and every trial ``(value, fell)``."""
+    """Largest tolerated value (no fall in any seed) and every trial ``(value, fell)``; ``capped``: no
+    trial up to the search's upper bound fell (the MDT is at least ``value``)."""
 
     kind: str
     value: float
     trials: list[tuple[float, bool]]
+    capped: bool = False
 
 
 def max_tolerated(falls_at: Callable[[float], bool], kind: str, resolution: float, start: float,
@@ -87,7 +89,7 @@ def max_tolerated(falls_at: Callable[[float], bool], kind: str, resolution: floa
         lo = v
         v *= 2.0
     if hi is None:  # never fell up to the cap
-        return MDTResult(kind, lo, trials)
+        return MDTResult(kind, lo, trials, capped=True)
     while hi - lo > resolution:
         mid = round((lo + hi) / 2.0 / resolution) * resolution
         if mid <= lo or mid >= hi:
@@ -112,7 +114,7 @@ def mdt(policy: str, kind: str, env_id: str = "prosthenv/TransfemoralWalk-v0", e
     is_obstacle = kind == "obstacle"
     resolution = resolution or (0.001 if is_obstacle else 1.0)
     start = start or (0.005 if is_obstacle else 8.0)
-    upper = upper or (OBSTACLE_MAX_M if is_obstacle else 2000.0)
+    upper = upper or (OBSTACLE_MAX_M if is_obstacle else 4100.0)
 
     def falls_at(v: float) -> bool:
         kw = dict(env_kwargs or {})
@@ -124,6 +126,6 @@ def mdt(policy: str, kind: str, env_id: str = "prosthenv/TransfemoralWalk-v0", e
         return fell
 
     r = max_tolerated(falls_at, kind, resolution, start, upper)
-    return {"policy": policy, "kind": kind, "key": key, "mdt": r.value, "strides": strides,
+    return {"policy": policy, "kind": kind, "key": key, "mdt": r.value, "capped": r.capped, "strides": strides,
             "seeds": list(range(seed, seed + episodes)), "env_id": env_id, "env_kwargs": env_kwargs or {},
             "trials": r.trials, "resolution": resolution}

@@ -48,14 +48,21 @@ def _rmraic(task: tuple) -> dict:
             "rms_impedance_error": float(np.sqrt(np.mean(em[st == k] ** 2))),
             "rmse_reference": float(np.sqrt(np.mean(ed[st == k] ** 2)))} for k in np.unique(st)]
     later = st >= 1
-    excited = np.abs(pol.theta_true) > 1e-9  # parameters that are zero in the planar model stay out of the plot
     env.close()
     return {"terrain": terrain, "sea": sea, "seed": seed, "fell": bool(term), "strides": int(info["strides"]),
             "max_impedance_error_after_first": float(em[later].max()) if later.any() else None,
             "rms_impedance_error_after_first": float(np.sqrt(np.mean(em[later] ** 2))) if later.any() else None,
             "rmse_reference_after_first": float(np.sqrt(np.mean(ed[later] ** 2))) if later.any() else None,
-            "per_stride": per, "param_log": [(t, list(p[excited] / pol.theta_true[excited]), g)
-                                             for t, p, g in pol.param_log] if seed == 0 else None}
+            "per_stride": per, "p_true": list(pol.theta_true), "names": param_names(("foot",), ("ankle",)),
+            "param_log": [(t, list(p), g) for t, p, g in pol.param_log] if seed == 0 else None}
+
+
+PIN_NAMES = ("m", "m·c_x", "m·c_y", "m·c_z", "I_xx", "I_xy", "I_yy", "I_xz", "I_yz", "I_zz")
+
+
+def param_names(bodies: tuple[str, ...], joints: tuple[str, ...]) -> list[str]:
+    """Labels of :func:`prosthenv.baselines.adaptive.true_parameters` entries (Pinocchio order)."""
+    return [f"{b} {n}" for b in bodies for n in PIN_NAMES] + [f"{j} armature" for j in joints]
 
 
 def _azimi(task: tuple) -> dict:
@@ -69,11 +76,36 @@ def _azimi(task: tuple) -> dict:
     env = gym.make("prosthenv/TransfemoralWalk-v0", subject="S1", max_strides=strides)
     pol = make_policy(law, env)
     r = run_episode(env, pol, 0)
-    p = pol.p_true
-    excited = np.abs(p) > 1e-9
     env.close()
-    return {"law": law, "fell": r["fell"], "strides": r["strides"],
-            "log": [(t, list(ph[excited] / p[excited])) for t, ph in pol.param_log]}
+    return {"law": law, "fell": r["fell"], "strides": r["strides"], "p_true": list(pol.p_true),
+            "names": param_names(("shank", "foot"), ("knee", "ankle")),
+            "log": [(t, list(ph)) for t, ph in pol.param_log]}
+
+
+def _panel(ax, t, est, p_true, names, title):
+    """Estimates of the parameters that matter (|p| ≥ 1 % of the largest) as p̂/p, labelled, and the
+    relative error ‖p̂ − p‖/‖p‖ of all of them (dashed, right axis)."""
+    est, p = np.asarray(est), np.asarray(p_true)
+    keep = np.abs(p) >= 0.01 * np.abs(p).max()
+    for i in np.flatnonzero(keep):
+        ax.plot(t, est[:, i] / p[i], lw=0.9, label=names[i])
+    ax.axhline(1.0, color="grey", lw=0.5)
+    ax.set_ylabel("p̂ᵢ / pᵢ")
+    ax.set_xlabel("time [s]")
+    ax.set_title(title, fontsize=10)
+    ax.legend(fontsize=6, ncol=2, loc="upper left")
+    ax2 = ax.twinx()
+    ax2.plot(t, np.linalg.norm(est - p, axis=1) / np.linalg.norm(p), "k--", lw=1.2)
+    ax2.set_ylabel("‖p̂ − p‖ / ‖p‖ (dashed)")
+
+
+def _save(fig, path: str) -> str:
+    import matplotlib.pyplot as plt
+
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
 
 
 def _plot(rm: dict, az: list[dict], out: str) -> list[str]:
@@ -83,37 +115,21 @@ def _plot(rm: dict, az: list[dict], out: str) -> list[str]:
     import matplotlib.pyplot as plt
 
     paths = []
-    fig, axes = plt.subplots(1, 2, figsize=(11, 3.8))
-    for k, key in enumerate(("flat|False", "flat|True")):
-        log = rm.get(key)
-        if not log:
+    fig, axes = plt.subplots(1, 2, figsize=(12, 4))
+    for ax, key in zip(axes, ("flat|False", "flat|True")):
+        run = rm.get(key)
+        if not run:
             continue
-        t = np.array([x[0] for x in log])
-        ratios = np.array([x[1] for x in log])
-        axes[k].plot(t, ratios, lw=0.8)
-        ax2 = axes[k].twinx()
-        ax2.plot(t, [x[2] for x in log], "k--", lw=1.2, label="γ̂ [N·m]")
-        ax2.set_ylabel("γ̂ [N·m] (dashed)")
-        axes[k].set_title(f"rmraic, flat, SEA {'on' if key.endswith('True') else 'off'}: θ̂ᵢ / θᵢ")
-        axes[k].set_xlabel("time [s]")
-        axes[k].axhline(1.0, color="grey", lw=0.5)
-    fig.tight_layout()
-    path = os.path.join(out, "rmraic_parameters.png")
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    paths.append(path)
-    fig, axes = plt.subplots(1, len(az), figsize=(4.2 * len(az), 3.6), squeeze=False)
+        t = [x[0] for x in run["param_log"]]
+        _panel(ax, t, [x[1] for x in run["param_log"]], run["p_true"], run["names"],
+               f"rmraic, flat, SEA {'on' if key.endswith('True') else 'off'} (S1 seed 0); "
+               f"final γ̂ = {run['param_log'][-1][2]:.2f} N·m")
+    paths.append(_save(fig, os.path.join(out, "rmraic_parameters.png")))
+    fig, axes = plt.subplots(1, len(az), figsize=(4.6 * len(az), 4), squeeze=False)
     for ax, d in zip(axes[0], az):
-        t = np.array([x[0] for x in d["log"]])
-        ax.plot(t, np.array([x[1] for x in d["log"]]), lw=0.8)
-        ax.axhline(1.0, color="grey", lw=0.5)
-        ax.set_title(f"{d['law']} (S1 seed 0): p̂ᵢ / pᵢ{' — fell' if d['fell'] else ''}")
-        ax.set_xlabel("time [s]")
-    fig.tight_layout()
-    path = os.path.join(out, "azimi_parameters.png")
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    paths.append(path)
+        _panel(ax, [x[0] for x in d["log"]], [x[1] for x in d["log"]], d["p_true"], d["names"],
+               f"{d['law']} (S1 seed 0, {d['strides']} strides{', fell' if d['fell'] else ''})")
+    paths.append(_save(fig, os.path.join(out, "azimi_parameters.png")))
     return paths
 
 
@@ -141,13 +157,13 @@ def main() -> None:
                "rms_impedance_error": float(np.sqrt(np.mean(np.square(vals("rms_impedance_error_after_first"))))),
                "rmse_reference": float(np.sqrt(np.mean(np.square(vals("rmse_reference_after_first")))))}
         rows.append(row)
-        logs[f"{terrain}|{sea}"] = next(r["param_log"] for r in rs if r["seed"] == 0)
+        logs[f"{terrain}|{sea}"] = next(r for r in rs if r["seed"] == 0)
         lines.append(f"| {terrain} | {'on' if sea else 'off'} | {row['fall_rate']:.2f} | {row['max_impedance_error']:.4f} "
                      f"| {row['rms_impedance_error']:.4f} | {row['rmse_reference']:.4f} |")
     plots = _plot(logs, az, a.out)
     doc = {"command": f"python scripts/adaptation_report.py --out {a.out} --strides {a.strides} --seeds {a.seeds}",
            "wall_s": time.perf_counter() - t0, "rmraic": rows,
-           "runs": [{k: v for k, v in r.items() if k != "param_log"} for r in runs],
+           "runs": [{k: v for k, v in r.items() if k not in ("param_log", "names")} for r in runs],
            "azimi": [{k: v for k, v in d.items() if k != "log"} for d in az], "plots": plots}
     with open(os.path.join(a.out, "adaptation.json"), "w") as f:
         json.dump(doc, f, indent=2)

@@ -70,7 +70,8 @@ def main() -> None:
         r = doc[p]
         flat = r["flat"]
         walks = flat["fall_rate"] == 0.0
-        m = lambda k, scale=1.0: f"{r[k]['mdt'] * scale:g}" if walks else "— (falls undisturbed)"  # noqa: E731
+        m = lambda k, scale=1.0: ((f"≥ {r[k]['mdt'] * scale:g}" if r[k]["capped"] else f"{r[k]['mdt'] * scale:g}")  # noqa: E731
+                                  if walks else "— (falls undisturbed)")
         ref = A19.get(p)
         ref_s = f"{ref[0]} / {ref[1]} / {ref[2]} / {ref[3]}" if ref else ""
         lines.append(f"| {p} | {flat['fall_rate']:.2f} | {flat['rmse_knee']:.4f} | {m('push_x')} | {m('push_z')} "

@@ -70,8 +70,9 @@ def test_mdt_search_finds_the_threshold_at_the_resolution():
         return v > 37.4
 
     r = max_tolerated(falls, "push_x", resolution=1.0, start=8.0, upper=2000.0)
-    assert r.value == 37.0 and len(calls) < 12
-    assert max_tolerated(lambda v: False, "push_x", 1.0, 8.0, 100.0).value == 64.0  # capped
+    assert r.value == 37.0 and len(calls) < 12 and not r.capped
+    capped = max_tolerated(lambda v: False, "push_x", 1.0, 8.0, 100.0)
+    assert capped.value == 64.0 and capped.capped  # never fell up to the bound: MDT ≥ 64
 
 
 def test_cli_mdt_and_disturbance_errors(capsys):

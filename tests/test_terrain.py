@@ -4,7 +4,7 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-import prosthenv  # noqa: F401  (registers the env ids)
+import prosthenv  # registers the env ids
 from prosthenv.baselines import make_policy
 from prosthenv.evaluate import run_episode
 from prosthenv.terrain import TERRAIN_DEFAULTS, make_terrain, parse_terrain
@@ -76,8 +76,8 @@ def test_realistic_sensors_are_noisy_delayed_and_ideal_is_exact():
     assert not np.allclose(o_r[8:13], o_i[8:13], atol=1e-3)  # biased load cell / insole
 
 
-@pytest.mark.parametrize("env_id", ["prosthenv/TransfemoralWalkRealistic-v0", "prosthenv/TransfemoralWalkMixed-v0"])
-def test_preset_ids_pass_check_env(env_id):
+@pytest.mark.parametrize("env_id", [e for e in prosthenv.ENV_IDS if e != "prosthenv/TransfemoralWalk-v0"])
+def test_preset_ids_pass_check_env(env_id):  # every registered id (the base id: tests/test_env.py)
     from gymnasium.utils.env_checker import check_env
 
     check_env(gym.make(env_id).unwrapped, skip_render_check=True)
