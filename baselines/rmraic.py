@@ -85,7 +85,8 @@ class RMRAICConfig:
     adapt_in_stance: bool = False  # ours: θ̂ and γ̂ adapt in swing only
     param_error: float = 0.10  # θ̂(0) = (1 + err) θ
     sea_kp: float = 0.0  # ours: SEA motor-angle loop [N·m/rad, load side]
-    sea_kd: float = 10.0  # ours: spring deflection-rate damping [N·m·s/rad]
+    sea_kd: float = 20.0  # ours: spring deflection-rate damping [N·m·s/rad] (ζ ≈ 0.5–0.7 of the spring–motor
+    # mode; S1 seeds 0–1 × 8 strides: 10 fell within 1–4 strides, 20 walked both, 30 fell at stride 1)
     log_every: int = 10
 
     def __post_init__(self) -> None:
