@@ -80,6 +80,10 @@ class HumanConfig:
     w_torso: float = 50.0
     w_swing: float = 5.0
     w_stance: float = 0.2
+    # Transtibial: weight of the amputee's own prosthesis-side knee task in stance. A soft task lets the
+    # balance tasks win (S1, pd, seeds 0–4 × 20 strides: 0.02 → 0/5 falls, 1.03 m/s; 0.05 → 0/5, 0.93 m/s;
+    # 0.2 (the sound leg's weight) → 3/5 falls; 1.0 → 4/5; 3.0 → 5/5).
+    w_stance_tt_knee: float = 0.02
     w_contact: float = 500.0
     w_speed: float = 20.0
     w_speed_pros: float = 2.0  # the same task while only the prosthesis supports (residual hip drive)
@@ -346,7 +350,8 @@ class VirtualHuman:
             T.add_dof(6, b, cfg.w_swing, minus=2)
         if self.transtibial:  # the amputee's own knee on the prosthesis side (dof 7, reference index 4),
             # with the sound leg's gains per domain (swing gains in stance too: 4/5 pd episodes fell, measured)
-            kp, kd, w = (cfg.stance_kp, cfg.stance_kd, cfg.w_stance) if pros_contact else (cfg.swing_kp, cfg.swing_kd, cfg.w_swing)
+            kp, kd, w = ((cfg.stance_kp, cfg.stance_kd, cfg.w_stance_tt_knee) if pros_contact
+                         else (cfg.swing_kp, cfg.swing_kd, cfg.w_swing))
             T.add_dof(7, qdd_ref[4] + kp * (q_ref[4] - q[7]) + kd * (qd_ref[4] - v[7]), w)
 
         # Contact points: no acceleration (soft holonomic constraint), residual velocity damped.

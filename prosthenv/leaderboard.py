@@ -43,7 +43,7 @@ SUITES: dict[str, dict[str, Any]] = {
               "description": "flat ground, S1 and S2, 3 episodes of at most 20 strides (about a minute on 2 cores)"},
     "full": {"version": 2, "episodes": 5, "seed": 0, "strides": 100, "conditions": FLAT_CONDITIONS,
              "description": "flat ground, S1 and S2, 5 episodes of at most 100 strides (the reference leaderboard)"},
-    "transtibial": {"version": 1, "stem": "leaderboard_transtibial", "episodes": 5, "seed": 0, "strides": 20,
+    "transtibial": {"version": 2, "stem": "leaderboard_transtibial", "episodes": 5, "seed": 0, "strides": 20,
                     "conditions": TRANSTIBIAL_CONDITIONS,
                     "description": "TranstibialWalk-v0 (powered ankle, Heidarzadeh et al. 2019), S1: flat, the "
                                    "0.04 sin(2x) profile, and flat with the series-elastic actuator; 5 episodes "
