@@ -44,13 +44,43 @@ def _task(task: tuple) -> tuple:
     return kind, policy, out
 
 
+def table(doc: dict) -> str:
+    """Markdown Table III from an ``mdt.json`` document. † : the policy fell on some of the flat seeds
+    0–4 undisturbed, so its MDT (searched on seed 0, which walked) is a weak statement."""
+    lines = ["| policy | falls (flat, 5×40) | knee RMSE (rad) | MDT push x (N) | MDT push z (N) | MDT obstacle (mm) "
+             "| A19 sim: RMSE / x / z / obstacle |", "|---|---|---|---|---|---|---|"]
+    for p, r in doc["results"].items():
+        flat = r["flat"]
+        mark = "" if flat["fall_rate"] == 0.0 else " †"
+
+        def m(k: str, scale: float = 1.0) -> str:
+            if flat["strides_mean"] < 2:
+                return "— (falls undisturbed)"
+            v = f"{r[k]['mdt'] * scale:g}"
+            return (f"≥ {v}" if r[k]["capped"] else v) + mark
+
+        ref = A19.get(p)
+        ref_s = f"{ref[0]} / {ref[1]} / {ref[2]} / {ref[3]}" if ref else ""
+        lines.append(f"| {p} | {flat['fall_rate']:.2f} | {flat['rmse_knee']:.4f} | {m('push_x')} | {m('push_z')} "
+                     f"| {m('obstacle', 1000.0)} | {ref_s} |")
+    return "\n".join(lines) + "\n"
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", default="results/disturbance")
     ap.add_argument("--strides", type=int, default=20)
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--policies", default=",".join(POLICIES))
+    ap.add_argument("--table-only", action="store_true", help="rewrite OUT/table.md from OUT/mdt.json")
     a = ap.parse_args()
+    if a.table_only:
+        with open(os.path.join(a.out, "mdt.json")) as f:
+            text = table(json.load(f))
+        with open(os.path.join(a.out, "table.md"), "w") as f:
+            f.write(text)
+        print(text)
+        return
     policies = a.policies.split(",")
     tasks = [("flat", p, a.strides) for p in policies] + [(k, p, a.strides) for p in policies for k in KINDS]
     t0 = time.perf_counter()
@@ -64,21 +94,10 @@ def main() -> None:
     os.makedirs(a.out, exist_ok=True)
     with open(os.path.join(a.out, "mdt.json"), "w") as f:
         json.dump(doc_all, f, indent=2)
-    lines = ["| policy | falls (flat, 5×40) | knee RMSE (rad) | MDT push x (N) | MDT push z (N) | MDT obstacle (mm) "
-             "| A19 sim: RMSE / x / z / obstacle |", "|---|---|---|---|---|---|---|"]
-    for p in policies:
-        r = doc[p]
-        flat = r["flat"]
-        walks = flat["fall_rate"] == 0.0
-        m = lambda k, scale=1.0: ((f"≥ {r[k]['mdt'] * scale:g}" if r[k]["capped"] else f"{r[k]['mdt'] * scale:g}")  # noqa: E731
-                                  if walks else "— (falls undisturbed)")
-        ref = A19.get(p)
-        ref_s = f"{ref[0]} / {ref[1]} / {ref[2]} / {ref[3]}" if ref else ""
-        lines.append(f"| {p} | {flat['fall_rate']:.2f} | {flat['rmse_knee']:.4f} | {m('push_x')} | {m('push_z')} "
-                     f"| {m('obstacle', 1000.0)} | {ref_s} |")
+    text = table(doc_all)
     with open(os.path.join(a.out, "table.md"), "w") as f:
-        f.write("\n".join(lines) + "\n")
-    print("\n".join(lines))
+        f.write(text)
+    print(text)
 
 
 if __name__ == "__main__":
