@@ -94,17 +94,16 @@ class WalkerSim:
 
     def set_terrain(self, heights: np.ndarray) -> None:
         """Write a height profile (``ncol`` samples along x, metres) into the terrain height field."""
-        from prosthenv.model.mujoco_model import HFIELD_Z_RANGE
-
         if self.hfield < 0:
             raise ValueError("this model has a flat ground plane; build it with terrain_grid for a terrain")
         m = self.model
         ncol, nrow = int(m.hfield_ncol[self.hfield]), int(m.hfield_nrow[self.hfield])
+        z_range = float(m.hfield_size[self.hfield, 2])
         h = np.asarray(heights, dtype=float)
-        if h.shape != (ncol,) or np.max(np.abs(h)) > HFIELD_Z_RANGE / 2:
-            raise ValueError(f"terrain heights must have shape ({ncol},) and |h| <= {HFIELD_Z_RANGE / 2} m")
+        if h.shape != (ncol,) or np.max(np.abs(h)) > z_range / 2:
+            raise ValueError(f"terrain heights must have shape ({ncol},) and |h| <= {z_range / 2} m")
         adr = int(m.hfield_adr[self.hfield])
-        m.hfield_data[adr:adr + nrow * ncol] = np.tile(h / HFIELD_Z_RANGE + 0.5, nrow)
+        m.hfield_data[adr:adr + nrow * ncol] = np.tile(h / z_range + 0.5, nrow)
 
     def use_terrain(self, terrain) -> None:
         """Simulate on ``terrain`` (a :class:`prosthenv.terrain.Terrain` on this model's grid): heights

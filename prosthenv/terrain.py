@@ -255,6 +255,21 @@ class _Profile:
         return np.concatenate(self.h), np.concatenate(self.m), np.concatenate(self.r)
 
 
+def height_bound(params: dict[str, Any], length: float) -> float:
+    """An upper bound on |height| [m] of the profile of ``params`` over a walkway of ``length`` m (sizes
+    the height field: long episodes on stairs or steep ramps climb tens of metres)."""
+    kind = params["type"]
+    if kind == "slope":
+        return length * math.tan(math.radians(abs(float(params["angle_deg"]))))
+    if kind == "stairs":
+        return length * float(params["rise_m"]) / float(params["tread_m"])
+    if kind == "mixed":  # every segment at most as steep as 0.18 m risers on 0.60 m treads or 8°
+        return float(params["segments"]) * float(params["segment_m"]) * 0.3 + 1.0
+    if kind in ("rough", "heidarzadeh"):
+        return float(params["amplitude_m"]) * max(int(params.get("components", 1)), 1)
+    return 0.0
+
+
 def make_terrain(params: dict[str, Any], length: float, rng: np.random.Generator, x0: float = -2.0,
                  dx: float = 0.02) -> Terrain:
     """Sample the profile of ``params`` (from :func:`parse_terrain`) over ``[x0, x0 + length]``.

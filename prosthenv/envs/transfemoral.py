@@ -91,7 +91,8 @@ from prosthenv.human import HumanConfig, VirtualHuman
 from prosthenv.initial import reference_state
 from prosthenv.params import CONTACT_RADIUS, Prosthesis, build_body, make_subject, random_subject
 from prosthenv.sensors import N_SENSOR, SensorModel
-from prosthenv.terrain import MODES, make_terrain, parse_surface, parse_terrain
+from prosthenv.model.mujoco_model import HFIELD_Z_RANGE
+from prosthenv.terrain import MODES, height_bound, make_terrain, parse_surface, parse_terrain
 from prosthenv.phase import STANCE, PhaseEstimator
 from prosthenv.reference import GaitReference
 from prosthenv.sim import WalkerSim
@@ -178,7 +179,8 @@ class TransfemoralWalkEnv(gym.Env):
         if self.terrain_params["type"] != "flat":
             length = 1.5 * 1.5 * ref.speed * self.max_time + 10.0  # walkway for a 50 % faster walker
             length = TERRAIN_DX * math.ceil(length / TERRAIN_DX)
-            grid = (-2.0, length, int(round(length / TERRAIN_DX)) + 1)
+            z_range = max(HFIELD_Z_RANGE, 2.0 * (height_bound(self.terrain_params, length) + 1.0))
+            grid = (-2.0, length, int(round(length / TERRAIN_DX)) + 1, z_range)
         self._terrain_grid = grid
         surf = self.surface
         dist = self.disturbance
@@ -228,7 +230,7 @@ class TransfemoralWalkEnv(gym.Env):
         if self.random_subject:
             self._build(random_subject(rng))
         if self._terrain_grid is not None:
-            x0, length, _ = self._terrain_grid
+            x0, length = self._terrain_grid[:2]
             self.terrain = make_terrain(self.terrain_params, length, rng, x0=x0, dx=TERRAIN_DX)
             self.sim.use_terrain(self.terrain)
             self._terrain_dirty = True

@@ -39,13 +39,13 @@ def _geom(body: mujoco.MjsBody, name: str, kind: mujoco.mjtGeom, size, rgba, pos
 TILE_BIT = 4  # contype bit of contact point 0 (points 1–3: the next bits)
 TILE_HALF_LENGTH = 0.1  # m
 TILE_HALF_THICKNESS = 0.05  # m
-HFIELD_Z_RANGE = 80.0  # m, elevation range of the terrain height field (heights within ±40 m)
+HFIELD_Z_RANGE = 80.0  # m, default elevation range of the terrain height field (heights within ±40 m)
 HFIELD_HALF_WIDTH = 0.5  # m, across the walkway (the walker is planar)
 
 
 def build_spec(body_model: BodyModel, timestep: float = 0.001, friction: float = 0.9,
                solref: tuple[float, float] = (0.03, 1.0),
-               terrain_grid: tuple[float, float, int] | None = None,
+               terrain_grid: tuple[float, float, int] | tuple[float, float, int, float] | None = None,
                obstacle: tuple[float, float] | None = None) -> mujoco.MjSpec:
     """Return the ``MjSpec`` of the walker on flat ground.
 
@@ -56,7 +56,7 @@ def build_spec(body_model: BodyModel, timestep: float = 0.001, friction: float =
         With MuJoCo's stiffer default-like 0.01 s the heel-strike transient reached 3–6 body
         weights and its collision losses stalled the small subject S1 (measured: 3/10 falls in
         100 strides vs 0/10 at 0.03 s).
-    :param terrain_grid: ``(x0, length, ncol)`` — the ground becomes a height field named
+    :param terrain_grid: ``(x0, length, ncol[, z_range])`` — the ground becomes a height field named
         ``terrain`` of ``ncol`` samples over ``[x0, x0 + length]`` (heights written at run time by
         :meth:`prosthenv.sim.WalkerSim.set_terrain`, so one compiled model serves every reset);
         ``None``: the flat ground plane.
@@ -85,11 +85,12 @@ def build_spec(body_model: BodyModel, timestep: float = 0.001, friction: float =
         ground = spec.worldbody.add_geom(name="ground", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[0, 0, 0.5],
                                          material="floor")
     else:
-        x0, length, ncol = terrain_grid
-        spec.add_hfield(name="terrain", size=[length / 2, HFIELD_HALF_WIDTH, HFIELD_Z_RANGE, 0.1], nrow=3,
+        x0, length, ncol = terrain_grid[:3]
+        z_range = terrain_grid[3] if len(terrain_grid) > 3 else HFIELD_Z_RANGE  # heights within ±z_range/2
+        spec.add_hfield(name="terrain", size=[length / 2, HFIELD_HALF_WIDTH, z_range, 0.1], nrow=3,
                         ncol=int(ncol), userdata=[0.5] * (3 * int(ncol)))
         ground = spec.worldbody.add_geom(name="ground", type=mujoco.mjtGeom.mjGEOM_HFIELD, hfieldname="terrain",
-                                         pos=[x0 + length / 2, 0.0, -HFIELD_Z_RANGE / 2], material="floor")
+                                         pos=[x0 + length / 2, 0.0, -z_range / 2], material="floor")
     ground.contype, ground.conaffinity = GROUND_GROUP
     ground.friction = [friction, 0.005, 0.0001]
     ground.solref = list(solref)
