@@ -47,22 +47,29 @@ POLICY_ENV_KWARGS: dict[str, dict] = {"idclfqp-oracle": {"obs_mode": "full"}, "p
 
 
 TRANSTIBIAL_ENV = "prosthenv/TranstibialWalk-v0"
-#: Policies that only run on some env ids (the rest command the transfemoral knee + ankle and run on
-#: every transfemoral id); on the transtibial (ankle-only) id only these and ``passive`` / ``pd`` run.
-POLICY_ENVS: dict[str, tuple[str, ...]] = {"rmraic": (TRANSTIBIAL_ENV,), "rmraic-h19": (TRANSTIBIAL_ENV,)}
-_ANKLE_ONLY_OK = ("passive", "pd")
+ACTUATIONS = ("knee_ankle", "ankle", "sea_motor")
+"""What an env's action commands: transfemoral knee + ankle torques, a transtibial ankle torque, or the
+transtibial series-elastic actuator's motor torque (``sea=True``)."""
+#: The actuations a policy can command; unlisted policies command the transfemoral knee + ankle.
+POLICY_ACTUATION: dict[str, tuple[str, ...]] = {
+    "passive": ACTUATIONS, "pd": ("knee_ankle", "ankle"),
+    "rmraic": ("ankle", "sea_motor"), "rmraic-h19": ("ankle", "sea_motor"),
+}
+
+
+def actuation(env_id: str, env_kwargs: dict | None = None) -> str:
+    """The actuation (:data:`ACTUATIONS`) of ``env_id`` made with ``env_kwargs``."""
+    if env_id != TRANSTIBIAL_ENV:
+        return "knee_ankle"
+    return "sea_motor" if (env_kwargs or {}).get("sea") else "ankle"
 
 
 def supports(policy: str, env_id: str, env_kwargs: dict | None = None) -> bool:
-    """Can ``policy`` run on ``env_id`` with ``env_kwargs``? With the transtibial SEA the action is a motor
-    torque: only ``passive`` and the rmraic controllers (``sb3:`` agents: assumed yes everywhere)."""
-    if (env_kwargs or {}).get("sea") and not policy.startswith(SB3_PREFIX):
-        return policy in ("passive", "rmraic", "rmraic-h19")
-    if policy in POLICY_ENVS:
-        return env_id in POLICY_ENVS[policy]
-    if env_id == TRANSTIBIAL_ENV:
-        return policy in _ANKLE_ONLY_OK or policy.startswith(SB3_PREFIX)
-    return True
+    """Can ``policy`` run on ``env_id`` with ``env_kwargs``? (``sb3:`` agents: assumed yes everywhere —
+    they fail on a shape mismatch.)"""
+    if policy.startswith(SB3_PREFIX):
+        return True
+    return actuation(env_id, env_kwargs) in POLICY_ACTUATION.get(policy, ("knee_ankle",))
 
 
 def register_policy(name: str, factory: Callable[[gym.Env], Policy]) -> None:

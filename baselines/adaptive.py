@@ -164,6 +164,8 @@ class AdaptivePolicy:
         self.regressor = SlotineLiRegressor(self.model)
         self.p_true = true_parameters(self.model)
         self.p0 = (1.0 + config.param_error) * self.p_true
+        self._p_norm = float(np.linalg.norm(self.p_true))
+        self._rpc_rho = config.rpc_rho * float(np.linalg.norm(self.p0))  # RPC bound ρ on ‖p̃‖
         self.dt = float(u.dt)
         mode = getattr(u, "obs_mode", "prosthesis")
         names = ("knee_angle", "ankle_angle", "knee_velocity", "ankle_velocity", "imu_pitch", "imu_pitch_rate",
@@ -234,8 +236,7 @@ class AdaptivePolicy:
         p = self.p_hat
         if c.law == "rpc":
             w = Y.T @ s
-            rho = c.rpc_rho * float(np.linalg.norm(self.p0))
-            p = self.p0 - rho * w / max(float(np.linalg.norm(w)), c.rpc_eps)
+            p = self.p0 - self._rpc_rho * w / max(float(np.linalg.norm(w)), c.rpc_eps)
         tau = Y @ p - feedback
         if c.ankle == "pd":  # the law drives the knee only; adaptation sees the knee row only
             kp, kd = self._pd_gains[stance]
@@ -246,7 +247,7 @@ class AdaptivePolicy:
         if self._k % c.log_every == 0:
             self.param_log.append((self._k * self.dt, self.p_hat.copy()))
         self._k += 1
-        err = float(np.linalg.norm(self.p_hat - self.p_true) / np.linalg.norm(self.p_true))
+        err = float(np.linalg.norm(self.p_hat - self.p_true)) / self._p_norm
         self.last_diagnostics = {"param_error": err}
         return np.clip(tau, -self.u_max, self.u_max).astype(np.float32), state
 

@@ -56,7 +56,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-from prosthenv.baselines.adaptive import SlotineLiRegressor, sat, true_parameters
+from prosthenv.baselines.adaptive import SlotineLiRegressor, true_parameters
 from prosthenv.baselines.desired import DesiredJoints
 from prosthenv.envs.observation import index
 from prosthenv.model.pinocchio_model import transtibial_prosthesis_model
@@ -115,8 +115,7 @@ class SEAInnerLoop:
 
     def __call__(self, tau: float, phi: float, phi_dot: float, o: np.ndarray) -> float:
         p, c = self.p, self.c
-        k = (p.sea_k_flexion if tau >= 0.0 else p.sea_k_extension) * p.sea_r**2
-        theta_cmd = phi + math.atan(tau / k)
+        theta_cmd = phi + math.atan(tau / p.sea_stiffness(tau))  # the deflection has τ's sign
         theta, omega = o[self._i[0]], o[self._i[1]]
         return (tau + c.sea_kp * (theta_cmd - theta) + c.sea_kd * (phi_dot - omega)) / (p.sea_efficiency * p.sea_ratio)
 
@@ -174,7 +173,7 @@ class RMRAICPolicy:
         v = qdot.copy()
         v[3] = v4
         Y = self.regressor(q, qdot, v, np.array([0.0, 0.0, 0.0, v1_4]))[0]
-        u_r = -self.gamma_hat * float(sat(np.array(s / c.boundary))) - c.k1 * s / (s * s + c.k2)  # eq. 17
+        u_r = -self.gamma_hat * min(max(s / c.boundary, -1.0), 1.0) - c.k1 * s / (s * s + c.k2)  # eq. 17
         tau = Y @ self.theta_hat + u_r  # eqs. 16, 23 (G_e = 0)
         if c.ground_feedforward:
             tau -= tau_ext

@@ -102,11 +102,13 @@ def run_suite(suite_name: str, policies: list[str], out: str = "results", worker
     if suite_name not in SUITES:
         raise ValueError(f"unknown suite {suite_name!r}; allowed: {sorted(SUITES)}")
     suite = SUITES[suite_name]
+    from prosthenv.baselines import supports
+
     commit = git_commit()
     jobs, skipped = [], 0
     for policy in policies:
         for condition, spec in suite["conditions"].items():
-            if not runs_on(policy, spec):
+            if not supports(policy, spec["env_id"], spec["env_kwargs"]):
                 continue  # e.g. a knee–ankle controller on the ankle-only transtibial id
             path = run_path(out, suite_name, policy, condition)
             if _done(path, suite["version"]):
@@ -128,13 +130,6 @@ def run_suite(suite_name: str, policies: list[str], out: str = "results", worker
                 log(progress_line(done, len(jobs), skipped, time.perf_counter() - t0,
                                   f"{policy} on {condition} ({wall:.0f} s)"))
     return write_tables(suite_name, policies, out)
-
-
-def runs_on(policy: str, spec: dict) -> bool:
-    """Does ``policy`` apply to a condition (:func:`prosthenv.baselines.supports`)?"""
-    from prosthenv.baselines import supports
-
-    return supports(policy, spec["env_id"], spec["env_kwargs"])
 
 
 def progress_line(done: int, todo: int, skipped: int, elapsed: float, what: str, width: int = 20) -> str:

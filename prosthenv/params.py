@@ -402,6 +402,11 @@ class TranstibialProsthesis:
         """Peak ankle torque [N·m] (one entry: the ankle is the only powered joint)."""
         return np.array([self.torque_peak])
 
+    def sea_stiffness(self, deflection: float) -> float:
+        """Torsional stiffness K_s r² [N·m/rad] of the series springs at ``deflection`` = θ_L − φ
+        (H19 eq. 7: the flexion spring K_F for θ_L ≥ φ, else the extension spring K_E)."""
+        return (self.sea_k_flexion if deflection >= 0.0 else self.sea_k_extension) * self.sea_r**2
+
     @property
     def motor_torque_limit(self) -> float:
         """Peak SEA motor torque [N·m] that yields ``torque_peak`` at the ankle: τ / (η N)."""

@@ -35,9 +35,8 @@ class SeriesElasticActuator:
 
     def spring_torque(self, phi: float) -> float:
         """τ_s on the ankle [N·m] (eq. 7; + dorsiflexing)."""
-        p, d = self.p, self.theta - phi
-        k = p.sea_k_flexion if d >= 0.0 else p.sea_k_extension
-        return k * p.sea_r**2 * math.tan(max(min(d, 1.2), -1.2))
+        d = self.theta - phi
+        return self.p.sea_stiffness(d) * math.tan(max(min(d, 1.2), -1.2))
 
     def step(self, motor_torque: float, phi: float, dt: float) -> float:
         """Advance the motor by ``dt`` under ``motor_torque`` [N·m]; return the spring torque applied
@@ -52,5 +51,5 @@ class SeriesElasticActuator:
     @staticmethod
     def motor_torque_h19(p: TranstibialProsthesis, tau_ankle: float, theta_l: float, phi: float) -> float:
         """H19 eq. 6 as printed: ``T_m = (τ_ankle + K_s r² tan(θ_L − φ)) / (η N)`` (their reported quantity)."""
-        k = p.sea_k_flexion if theta_l >= phi else p.sea_k_extension
-        return (tau_ankle + k * p.sea_r**2 * math.tan(theta_l - phi)) / (p.sea_efficiency * p.sea_ratio)
+        d = theta_l - phi
+        return (tau_ankle + p.sea_stiffness(d) * math.tan(d)) / (p.sea_efficiency * p.sea_ratio)

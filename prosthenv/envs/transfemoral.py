@@ -188,6 +188,7 @@ class TransfemoralWalkEnv(gym.Env):
         self.sim = WalkerSim(self.body_model, timestep=1.0 / self._physics_hz, friction=surf["friction"],
                              solref=(surf["timeconst"], surf["dampratio"]), terrain_grid=grid, obstacle=obstacle)
         self.human = VirtualHuman(self.sim, ref, self._human_config)
+        self._felt = self.human.pros_dof - 7  # (knee, ankle) entries the human feels through the socket
         self.phase = PhaseEstimator(ref.phase_at, ref.toe_off, self.sim.weight, dt=self.dt,
                                     heel_strike_cop_max=0.5 * self.body_model.geometry["toe_x"])
         self._fall_height = 0.6 * ref.hip_height
@@ -280,7 +281,7 @@ class TransfemoralWalkEnv(gym.Env):
         sim.begin_step()
         ev = self.phase.event
         self.human.advance_phase(self.dt, ev == "heel_strike", ev == "toe_off")
-        self.human.felt_prosthesis_torque = self._last_action[self.human.pros_dof - 7]
+        self.human.felt_prosthesis_torque = self._last_action[self._felt]
         if self._step_count % self.human_every == 0:  # the human re-plans at human_hz (zero-order hold)
             self._tau_h = self.human.torques(sim.contacts(forces=False))
         tau_h = self._tau_h
