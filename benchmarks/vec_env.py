@@ -15,7 +15,7 @@ from prosthenv.agents import make_vec_env
 
 
 def rate(vec: str, n_envs: int, seconds: float) -> float:
-    venv = make_vec_env("prosthenv/TransfemoralWalk-v0", {}, n_envs, 0, None, 0.3, vec)
+    venv = make_vec_env("prosthenv/TransfemoralWalk-v0", {}, n_envs, 0, ["prosthenv.agents.UnitAction"], vec)
     venv.reset()
     rng = np.random.default_rng(0)
     n, t0 = 0, time.perf_counter()

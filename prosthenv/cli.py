@@ -44,7 +44,7 @@ def _cmd_train(args: argparse.Namespace) -> int:
     import os
     import time
 
-    from prosthenv.agents import ALGOS, train
+    from prosthenv.agents import ALGOS, EVAL_SEED, train
     from prosthenv.evaluate import evaluate, write_json
 
     if args.algo not in ALGOS:
@@ -55,16 +55,18 @@ def _cmd_train(args: argparse.Namespace) -> int:
         return 2
     t0 = time.perf_counter()
     try:
-        path = train(args.algo, args.env, kwargs, args.timesteps, args.seed, args.out, args.residual or None,
-                     args.residual_scale, args.n_envs, args.vec, progress=sys.stderr.isatty())
+        path = train(args.algo, args.env, kwargs, args.timesteps, args.seed, args.out, args.residual,
+                     args.residual_scale, args.n_envs, args.vec, progress=sys.stderr.isatty() and not args.no_progress,
+                     eval_freq=args.eval_freq, eval_episodes=args.eval_episodes, eval_strides=args.eval_strides,
+                     resume=args.resume)
     except ValueError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
     print(f"trained in {time.perf_counter() - t0:.0f} s, saved {path}")
-    doc = evaluate(f"sb3:{path}", args.env, kwargs, args.eval_episodes, args.eval_strides, seed=1000)
+    doc = evaluate(f"sb3:{path}", args.env, kwargs, args.eval_episodes, args.eval_strides, seed=EVAL_SEED)
     write_json(doc, os.path.join(args.out, "evaluation.json"))
     s = doc["summary"]
-    print(f"evaluation (seeds 1000+): fall_rate={s['fall_rate']:.2f} strides_mean={s['strides_mean']:.1f} "
+    print(f"evaluation of the final agent (seeds {EVAL_SEED}+, {args.eval_strides} strides): fall_rate={s['fall_rate']:.2f} strides_mean={s['strides_mean']:.1f} "
           f"rmse_knee={s['rmse_knee']} rmse_ankle={s['rmse_ankle']}")
     return 0
 
@@ -209,12 +211,19 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--timesteps", type=int, default=None, help="override the YAML n_timesteps")
     p.add_argument("--n-envs", type=int, default=None, help="override the YAML n_envs")
     p.add_argument("--vec", default="dummy", choices=("dummy", "subproc"), help="vectorised env class")
-    p.add_argument("--residual", default="", help="train a residual on top of this baseline (e.g. pd)")
-    p.add_argument("--residual-scale", type=float, default=0.3, help="residual torque range, fraction of τ_max")
+    p.add_argument("--residual", default=None,
+                   help="train a residual on top of this baseline (e.g. pd); 'none': torques from scratch; "
+                        "default: the YAML's env_wrapper")
+    p.add_argument("--residual-scale", type=float, default=None,
+                   help="residual torque range, fraction of τ_max (default: the YAML's)")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--out", required=True, help="output folder")
-    p.add_argument("--eval-episodes", type=int, default=5)
-    p.add_argument("--eval-strides", type=int, default=20)
+    p.add_argument("--eval-freq", type=int, default=0,
+                   help="evaluate with the benchmark metrics every N env steps (seeds 1000+), keep best_model.zip")
+    p.add_argument("--eval-episodes", type=int, default=5, help="episodes per evaluation (periodic and final)")
+    p.add_argument("--eval-strides", type=int, default=20, help="strides per evaluation episode")
+    p.add_argument("--resume", action="store_true", help="continue from the newest checkpoint in --out")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(func=_cmd_train)
     p = sub.add_parser("render", help="record an offscreen video of one seeded episode (MP4 or GIF)")
     _policy_env_args(p)

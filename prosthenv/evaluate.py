@@ -47,6 +47,22 @@ def run_episode(env: gym.Env, policy, seed: int) -> dict:
     return {"seed": seed, **m.summary(info, fell=bool(terminated))}
 
 
+def run_episodes(env: gym.Env, policy, episodes: int, seed: int, progress: bool = False) -> tuple[list, list]:
+    """Episodes ``seed + i`` of ``policy`` on ``env``: (metric records, per-episode gait cycles).
+
+    The one evaluation loop: :func:`evaluate` and the agents' periodic evaluation both call it.
+    """
+    records, cycles = [], []
+    for i in range(episodes):
+        records.append(run_episode(env, policy, seed + i))
+        cycles.append(records[-1].pop("gait_cycle"))
+        if progress:
+            r = records[-1]
+            print(f"  episode {i + 1}/{episodes} seed={r['seed']} strides={r['strides']} fell={r['fell']} "
+                  f"speed={r['speed_mps']:.3f} m/s", file=sys.stderr, flush=True)
+    return records, cycles
+
+
 def _mean(values: list[float | None]) -> float | None:
     vals = [v for v in values if v is not None]
     return float(np.mean(vals)) if vals else None
@@ -152,15 +168,7 @@ def evaluate(policy_name: str, env_id: str, env_kwargs: dict[str, Any] | None = 
     kwargs["max_strides"] = strides
     env = gym.make(env_id, **kwargs)
     try:
-        policy = make_policy(policy_name, env)
-        records, cycles = [], []
-        for i in range(episodes):
-            records.append(run_episode(env, policy, seed + i))
-            cycles.append(records[-1].pop("gait_cycle"))
-            if progress:
-                r = records[-1]
-                print(f"  episode {i + 1}/{episodes} seed={r['seed']} strides={r['strides']} fell={r['fell']} "
-                      f"speed={r['speed_mps']:.3f} m/s", file=sys.stderr, flush=True)
+        records, cycles = run_episodes(env, make_policy(policy_name, env), episodes, seed, progress)
         target_speed = float(env.unwrapped.reference.speed)
     finally:
         env.close()

@@ -12,6 +12,7 @@ plots in ``OUT/plots/`` (:mod:`prosthenv.report`) are rebuilt from the run files
 
 from __future__ import annotations
 
+import hashlib
 import json
 import os
 import subprocess
@@ -69,12 +70,34 @@ def run_path(out: str, suite: str, policy: str, condition: str) -> str:
     return os.path.join(out, "runs", suite, f"{policy.replace(':', '_').replace('/', '_')}__{condition}.json")
 
 
-def _done(path: str, version: int) -> bool:
+def policy_fingerprint(policy: str) -> str | None:
+    """sha256 of a trained agent's files (``sb3:PATH``: the model, its config and normaliser), so a
+    retrained agent saved under the same path is re-run; None for registered baselines (their code is
+    versioned by the suite version and the git commit)."""
+    from prosthenv.baselines import SB3_PREFIX
+
+    if not policy.startswith(SB3_PREFIX):
+        return None
+    from prosthenv.agents import agent_files
+
+    path = policy[len(SB3_PREFIX):]
+    files = agent_files(path)
+    h = hashlib.sha256()
+    for p in (path, files["vecnormalize"]):
+        if os.path.exists(p):
+            with open(p, "rb") as f:
+                h.update(f.read())
+    h.update(json.dumps(files["config"].get("env_wrapper"), sort_keys=True).encode())
+    return h.hexdigest()
+
+
+def _done(path: str, version: int, fingerprint: str | None = None) -> bool:
     try:
         with open(path) as f:
-            return json.load(f).get("suite", {}).get("version") == version
+            doc = json.load(f)
     except (OSError, json.JSONDecodeError):
         return False
+    return doc.get("suite", {}).get("version") == version and doc.get("policy_fingerprint") == fingerprint
 
 
 def _run_one(job: tuple[str, str, str, dict, str, str | None]) -> tuple[str, str, float]:
@@ -87,6 +110,7 @@ def _run_one(job: tuple[str, str, str, dict, str, str | None]) -> tuple[str, str
     doc = evaluate(policy, spec["env_id"], kwargs, suite["episodes"], suite["strides"], suite["seed"])
     doc["suite"] = {"name": suite_name, "version": suite["version"], "condition": condition}
     doc["git_commit"] = commit
+    doc["policy_fingerprint"] = policy_fingerprint(policy)
     doc["wall_time_s"] = time.perf_counter() - t0
     os.makedirs(os.path.dirname(path), exist_ok=True)
     tmp = f"{path}.tmp{os.getpid()}"
@@ -111,7 +135,7 @@ def run_suite(suite_name: str, policies: list[str], out: str = "results", worker
             if not supports(policy, spec["env_id"], spec["env_kwargs"]):
                 continue  # e.g. a knee–ankle controller on the ankle-only transtibial id
             path = run_path(out, suite_name, policy, condition)
-            if _done(path, suite["version"]):
+            if _done(path, suite["version"], policy_fingerprint(policy)):
                 skipped += 1
             else:
                 jobs.append((suite_name, policy, condition, spec, path, commit))

@@ -1,15 +1,28 @@
-# rl-zoo3 layout: hyper-parameters per env id. Version: 1 (bump on change).
-prosthenv/TransfemoralWalk-v0:
+# rl-zoo3 layout: hyper-parameters per env id (python -m rl_zoo3.train --algo sac --env ID
+# --gym-packages prosthenv --conf-file agents/hyperparams/sac.yml). Version: 2 (bump on change).
+# v2: γ 0.99 → 0.995, residual scale 0.3 → 0.1, the action wrapper named here (env_wrapper).
+prosthenv/TransfemoralWalk-v0: &transfemoral
   policy: MlpPolicy
   n_timesteps: 100000
   n_envs: 1
   normalize: true
+  env_wrapper:
+    - prosthenv.agents.ResidualAction:
+        baseline: pd
+        scale: 0.1
   learning_rate: 0.0003
   buffer_size: 200000
   batch_size: 256
   learning_starts: 2000
-  gamma: 0.99
+  gamma: 0.995
   tau: 0.005
   train_freq: 1
   gradient_steps: 1
   policy_kwargs: "dict(net_arch=[64, 64])"
+prosthenv/TransfemoralWalkRealistic-v0: *transfemoral
+prosthenv/TransfemoralWalkRough-v0: *transfemoral
+prosthenv/TransfemoralWalkSlope-v0: *transfemoral
+prosthenv/TransfemoralWalkStairs-v0: *transfemoral
+prosthenv/TransfemoralWalkMixed-v0: *transfemoral
+prosthenv/TransfemoralWalkRandomSubject-v0: *transfemoral
+prosthenv/TranstibialWalk-v0: *transfemoral

@@ -1,0 +1,60 @@
+"""Does the adaptation help? ADC / AIC / RSAC on S1 flat (seeds 0–4 × 40 strides, issue 5's protocol)
+with the shipped gains, with adaptation in swing only, and with adaptation off (p̂ fixed at the 10 %
+wrong p̂(0)): fall rate, knee/ankle RMSE and the final ‖p̂ − p‖/‖p‖ per seed.
+
+    python scripts/adaptation_ablation.py [--laws adc,aic,rsac] [--seeds 5] [--strides 40] [--out FILE.json]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+from dataclasses import replace
+
+import gymnasium as gym
+
+import prosthenv  # noqa: F401
+from prosthenv.baselines.adaptive import LAWS, AdaptivePolicy
+from prosthenv.evaluate import run_episodes, summarize
+
+VARIANTS = {
+    "shipped": lambda c: c,
+    "swing-only": lambda c: replace(c, stance=replace(c.stance, gamma=math.inf)),
+    "off": lambda c: replace(c, stance=replace(c.stance, gamma=math.inf), swing=replace(c.swing, gamma=math.inf)),
+}
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--laws", default="adc,aic,rsac")
+    ap.add_argument("--variants", default=",".join(VARIANTS))
+    ap.add_argument("--seeds", type=int, default=5)
+    ap.add_argument("--strides", type=int, default=40)
+    ap.add_argument("--out", default="")
+    args = ap.parse_args()
+    env = gym.make("prosthenv/TransfemoralWalk-v0", subject="S1", max_strides=args.strides)
+    rows = []
+    print("| law | adaptation | fall rate | strides per seed | knee RMSE | ankle RMSE | final ‖p̂−p‖/‖p‖ per seed |")
+    print("|---|---|---|---|---|---|---|")
+    for law in args.laws.split(","):
+        for variant in args.variants.split(","):
+            policy = AdaptivePolicy(env, VARIANTS[variant](LAWS[law]))
+            records, errors = [], []
+            for seed in range(args.seeds):
+                records += run_episodes(env, policy, 1, seed)[0]
+                errors.append(round(policy.last_diagnostics["param_error"], 3))
+            s = summarize(records)
+            row = {"law": law, "variant": variant, "fall_rate": s["fall_rate"], "rmse_knee": s["rmse_knee"],
+                   "rmse_ankle": s["rmse_ankle"], "strides": [r["strides"] for r in records], "param_error": errors}
+            rows.append(row)
+            print(f"| {law} | {variant} | {s['fall_rate']:.2f} | {row['strides']} | {s['rmse_knee']:.4f} | "
+                  f"{s['rmse_ankle']:.4f} | {errors} |", flush=True)
+    env.close()
+    if args.out:
+        with open(args.out, "w") as f:
+            json.dump(rows, f, indent=1)
+
+
+if __name__ == "__main__":
+    main()
