@@ -11,9 +11,9 @@
 
 Reward (the env's, documented in its docstring): ``w_track · exp(−‖e‖²/σ²) + w_alive − w_effort ·
 Σ(τ/τ_max)²`` — a bounded tracking term (so a fall, which ends the rewards, costs the most), a
-constant alive bonus, and a small effort penalty against bang-bang torques. At 200 Hz a discount
-of 0.99 sees only 0.5 s (half a stride) ahead, too short for a fall to weigh on a step that causes
-it a stride later; the YAML files (v2) use γ = 0.995 (a 1 s horizon, about one stride).
+constant alive bonus, and a small effort penalty against bang-bang torques. The reward has no
+speed term: a tracking-greedy agent may slow down (the v2 PPO agent walked 12 % under the target
+speed and fell more often, results/STATUS.md).
 """
 
 from .policy import SB3Policy, agent_files, algo_class

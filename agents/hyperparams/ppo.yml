@@ -1,19 +1,21 @@
 # rl-zoo3 layout: hyper-parameters per env id (python -m rl_zoo3.train --algo ppo --env ID
-# --gym-packages prosthenv --conf-file agents/hyperparams/ppo.yml). Version: 2 (bump on change).
-# v2: γ 0.99 → 0.995 (a 1 s horizon at 200 Hz, v1 saw half a stride), residual scale 0.3 → 0.1,
-# the action wrapper named here (env_wrapper) so rl-zoo3 trains the same agent as `prosthenv train`.
+# --gym-packages prosthenv --conf-file agents/hyperparams/ppo.yml). Version: 3 (bump on change).
+# v3: the v1 numbers (γ 0.99, residual ±30 % of the torque limit on `pd`) with the action wrapper named
+# here (env_wrapper) so rl-zoo3 trains the same agent as `prosthenv train`. v2 (γ 0.995, ±10 %, PPO
+# 500k steps) was measured worse: PPO fell in 9/20 S1 episodes × 100 strides vs v1's 3/20
+# (results/agents/ppo_residual_pd_S1_v2, results/STATUS.md).
 prosthenv/TransfemoralWalk-v0: &transfemoral
   policy: MlpPolicy
-  n_timesteps: 500000
+  n_timesteps: 200000
   n_envs: 2
   normalize: true
   env_wrapper:
     - prosthenv.agents.ResidualAction:
         baseline: pd
-        scale: 0.1
+        scale: 0.3
   n_steps: 1024
   batch_size: 256
-  gamma: 0.995
+  gamma: 0.99
   gae_lambda: 0.95
   learning_rate: 0.0003
   ent_coef: 0.0

@@ -1,6 +1,9 @@
 # rl-zoo3 layout: hyper-parameters per env id (python -m rl_zoo3.train --algo sac --env ID
-# --gym-packages prosthenv --conf-file agents/hyperparams/sac.yml). Version: 2 (bump on change).
-# v2: γ 0.99 → 0.995, residual scale 0.3 → 0.1, the action wrapper named here (env_wrapper).
+# --gym-packages prosthenv --conf-file agents/hyperparams/sac.yml). Version: 3 (bump on change).
+# v3: the v1 numbers (γ 0.99, residual ±30 % of the torque limit on `pd`) with the action wrapper named
+# here (env_wrapper) so rl-zoo3 trains the same agent as `prosthenv train`. v2 (γ 0.995, ±10 %, PPO
+# 500k steps) was measured worse: PPO fell in 9/20 S1 episodes × 100 strides vs v1's 3/20
+# (results/agents/ppo_residual_pd_S1_v2, results/STATUS.md).
 prosthenv/TransfemoralWalk-v0: &transfemoral
   policy: MlpPolicy
   n_timesteps: 100000
@@ -9,12 +12,12 @@ prosthenv/TransfemoralWalk-v0: &transfemoral
   env_wrapper:
     - prosthenv.agents.ResidualAction:
         baseline: pd
-        scale: 0.1
+        scale: 0.3
   learning_rate: 0.0003
   buffer_size: 200000
   batch_size: 256
   learning_starts: 2000
-  gamma: 0.995
+  gamma: 0.99
   tau: 0.005
   train_freq: 1
   gradient_steps: 1
