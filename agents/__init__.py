@@ -16,8 +16,8 @@ speed term: a tracking-greedy agent may slow down (the v2 PPO agent walked 12 % 
 speed and fell more often, results/STATUS.md).
 """
 
-from .policy import SB3Policy, agent_files, algo_class
-from .training import (ALGOS, EVAL_SEED, HYPERPARAMS_DIR, latest_checkpoint, load_hyperparams, make_vec_env,
+from .policy import ALGOS, SB3Policy, agent_files, algo_class
+from .training import (EVAL_SEED, HYPERPARAMS_DIR, latest_checkpoint, load_hyperparams, make_vec_env,
                        resolve_wrapper, train)
 from .wrappers import ResidualAction, UnitAction, residual_of, residual_torque, wrap_for_agent, wrap_from_spec
 

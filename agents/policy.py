@@ -15,9 +15,9 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-from .wrappers import residual_of, residual_torque
+from .wrappers import parse_wrapper_spec, residual_of, residual_torque
 
-ALGO_CLASSES = ("ppo", "sac", "td3")
+ALGOS = ("ppo", "sac", "td3")
 
 
 def algo_class(algo: str):
@@ -26,7 +26,7 @@ def algo_class(algo: str):
 
     classes = {"ppo": sb3.PPO, "sac": sb3.SAC, "td3": sb3.TD3}
     if algo not in classes:
-        raise ValueError(f"unknown algorithm {algo!r}; allowed: {ALGO_CLASSES}")
+        raise ValueError(f"unknown algorithm {algo!r}; allowed: {ALGOS}")
     return classes[algo]
 
 
@@ -96,6 +96,8 @@ class SB3Policy:
             self.cfg = {}
         self.model, self.obs_rms, self.clip, self.eps = model, obs_rms, float(clip_obs), float(epsilon)
         self.tau_max = np.asarray(env.unwrapped.torque_limit, dtype=np.float64)
+        # no action wrapper (an rl-zoo3 YAML without env_wrapper): the agent acted in torque units
+        self.raw = not parse_wrapper_spec(env_wrapper)
         name, self.scale = residual_of(env_wrapper)
         self.residual = None
         if name:
@@ -113,5 +115,7 @@ class SB3Policy:
         x = o if self.obs_rms is None else np.clip((o - self.obs_rms.mean) / np.sqrt(self.obs_rms.var + self.eps),
                                                    -self.clip, self.clip)
         a, _ = self.model.predict(x.astype(np.float32), deterministic=deterministic)
+        if self.raw:
+            return np.clip(a, -self.tau_max, self.tau_max).astype(np.float32), state
         base = np.zeros_like(self.tau_max) if self.residual is None else self.residual.predict(observation)[0]
         return residual_torque(base, a, self.scale, self.tau_max), state

@@ -27,10 +27,9 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-from .policy import ALGO_CLASSES, SB3Policy, algo_class
+from .policy import ALGOS, SB3Policy, algo_class
 from .wrappers import residual_of, residual_wrapper_spec, wrap_from_spec
 
-ALGOS = ALGO_CLASSES
 HYPERPARAMS_DIR = os.path.join(os.path.dirname(__file__), "hyperparams")
 EVAL_SEED = 1000
 """Periodic evaluation and the closing evaluation of ``prosthenv train`` use seeds 1000+, disjoint
@@ -110,6 +109,10 @@ def make_vec_env(env_id: str, env_kwargs: dict, n_envs: int, seed: int, env_wrap
                             monitor_kwargs={"override_existing": not append_monitor})
 
 
+EVAL_FIELDS = ("fall_rate", "strides_mean", "rmse_knee", "rmse_ankle", "speed_mps")
+"""Summary fields a periodic evaluation records (``evaluations.json``, TensorBoard ``eval/*``)."""
+
+
 def _eval_key(summary: dict) -> tuple[float, float]:
     """Lower is better: fall rate first, then the summed knee + ankle RMSE."""
     rmse = (summary["rmse_knee"] or np.inf) + (summary["rmse_ankle"] or np.inf)
@@ -155,11 +158,11 @@ def make_benchmark_eval_callback(env_id: str, env_kwargs: dict, env_wrapper: Any
             records, _ = run_episodes(self.env, policy, episodes, seed)
             s = summarize(records)
             row = {"timesteps": int(self.num_timesteps), "episodes": episodes, "strides": strides, "seed": seed,
-                   **{k: s[k] for k in ("fall_rate", "strides_mean", "rmse_knee", "rmse_ankle", "speed_mps")}}
+                   **{k: s[k] for k in EVAL_FIELDS}}
             self.history.append(row)
             with open(self.log_path, "w") as f:
                 json.dump(self.history, f, indent=1)
-            for k in ("fall_rate", "strides_mean", "rmse_knee", "rmse_ankle", "speed_mps"):
+            for k in EVAL_FIELDS:
                 if row[k] is not None:
                     self.logger.record(f"eval/{k}", row[k])
             if _eval_key(s) < self.best:
@@ -173,6 +176,13 @@ def make_benchmark_eval_callback(env_id: str, env_kwargs: dict, env_wrapper: Any
             self.env.close()
 
     return BenchmarkEval()
+
+
+def checkpoint_file(out: str, steps: int, kind: str = "") -> str:
+    """``out/checkpoints/rl_model[_KIND]_<steps>_steps.zip|.pkl``: CheckpointCallback's names (kind:
+    "" the model, "vecnormalize", "replay_buffer")."""
+    ext = "zip" if not kind else "pkl"
+    return os.path.join(out, "checkpoints", f"rl_model_{kind + '_' if kind else ''}{steps}_steps.{ext}")
 
 
 def latest_checkpoint(out: str) -> tuple[str, int] | None:
@@ -189,15 +199,14 @@ def latest_checkpoint(out: str) -> tuple[str, int] | None:
 
 
 def _save_checkpoint(model, out: str, normalize: bool) -> None:
-    """``out/checkpoints/rl_model_<N>_steps.zip`` (+ VecNormalize, replay buffer), CheckpointCallback's names."""
-    folder = os.path.join(out, "checkpoints")
-    os.makedirs(folder, exist_ok=True)
+    """A checkpoint of ``model`` now (+ VecNormalize, replay buffer), named as CheckpointCallback's."""
     n = int(model.num_timesteps)
-    model.save(os.path.join(folder, f"rl_model_{n}_steps.zip"))
+    os.makedirs(os.path.join(out, "checkpoints"), exist_ok=True)
+    model.save(checkpoint_file(out, n))
     if normalize:
-        model.get_vec_normalize_env().save(os.path.join(folder, f"rl_model_vecnormalize_{n}_steps.pkl"))
+        model.get_vec_normalize_env().save(checkpoint_file(out, n, "vecnormalize"))
     if getattr(model, "replay_buffer", None) is not None:
-        model.save_replay_buffer(os.path.join(folder, f"rl_model_replay_buffer_{n}_steps.pkl"))
+        model.save_replay_buffer(checkpoint_file(out, n, "replay_buffer"))
 
 
 def _write_config(out: str, doc: dict) -> None:
@@ -237,7 +246,7 @@ def train(algo: str, env_id: str = "prosthenv/TransfemoralWalk-v0", env_kwargs: 
            "n_envs": n, "vec": vec, "env_wrapper": wrapper, "residual": base, "residual_scale": scale,
            "normalize": normalize, "eval": {"freq": eval_freq, "episodes": eval_episodes, "strides": eval_strides,
                                             "seed": EVAL_SEED},
-           "hyperparams": load_hyperparams(algo, env_id)}
+           "hyperparams": dict(hp)}
     ckpt = latest_checkpoint(out) if resume else None
     if resume and ckpt is not None:
         with open(os.path.join(out, "config.json")) as f:
@@ -259,12 +268,11 @@ def train(algo: str, env_id: str = "prosthenv/TransfemoralWalk-v0", env_kwargs: 
     except ImportError:
         tb = None
     if ckpt is not None:
-        path = ckpt[0]
-        vn = path.replace("rl_model_", "rl_model_vecnormalize_").replace(".zip", ".pkl")
+        path, steps = ckpt
         if normalize:
-            venv = VecNormalize.load(vn, venv)
+            venv = VecNormalize.load(checkpoint_file(out, steps, "vecnormalize"), venv)
         model = cls.load(path, env=venv, device="cpu", tensorboard_log=tb)
-        buf = path.replace("rl_model_", "rl_model_replay_buffer_").replace(".zip", ".pkl")
+        buf = checkpoint_file(out, steps, "replay_buffer")
         if hasattr(model, "load_replay_buffer") and os.path.exists(buf):
             model.load_replay_buffer(buf)
         remaining = total - int(model.num_timesteps)

@@ -31,30 +31,35 @@ def residual_torque(base: np.ndarray, action: np.ndarray, scale: float, tau_max:
     return np.clip(base + scale * tau_max * a, -tau_max, tau_max).astype(np.float32)
 
 
-def _torque_limit(env: gym.Env) -> np.ndarray:
-    return np.asarray(env.unwrapped.torque_limit, dtype=np.float64)
+DEFAULT_BASELINE, DEFAULT_SCALE = "pd", 0.3  # ResidualAction's defaults (also when a YAML entry omits them)
 
 
 class UnitAction(gym.ActionWrapper):
-    """Agent action ``a ∈ [-1, 1]ⁿ`` → torque ``τ_max · a``: torques from scratch."""
+    """Agent action ``a ∈ [-1, 1]ⁿ`` → torque ``τ_max · a``: torques from scratch (and the base of
+    :class:`ResidualAction`, which adds a baseline's torque and scales the agent's part)."""
+
+    scale = 1.0
 
     def __init__(self, env: gym.Env) -> None:
         super().__init__(env)
-        self.tau_max = _torque_limit(env)
+        self.tau_max = np.asarray(env.unwrapped.torque_limit, dtype=np.float64)
         self.action_space = gym.spaces.Box(-1.0, 1.0, env.action_space.shape, dtype=np.float32)
 
+    def base_torque(self) -> np.ndarray:
+        return np.zeros_like(self.tau_max)
+
     def action(self, action):
-        return residual_torque(np.zeros_like(self.tau_max), action, 1.0, self.tau_max)
+        return residual_torque(self.base_torque(), action, self.scale, self.tau_max)
 
 
-class ResidualAction(gym.ActionWrapper):
+class ResidualAction(UnitAction):
     """Agent action ``a ∈ [-1, 1]ⁿ`` → torque ``baseline(obs) + scale · τ_max · a`` (clipped).
 
     ``baseline`` is any registered policy name (``prosthenv list``); it sees the same observation
     the agent sees, before the agent's normalisation.
     """
 
-    def __init__(self, env: gym.Env, baseline: str = "pd", scale: float = 0.3) -> None:
+    def __init__(self, env: gym.Env, baseline: str = DEFAULT_BASELINE, scale: float = DEFAULT_SCALE) -> None:
         super().__init__(env)
         from prosthenv.baselines import make_policy
 
@@ -62,8 +67,6 @@ class ResidualAction(gym.ActionWrapper):
             raise ValueError(f"residual scale must be in (0, 1] (a fraction of the torque limit), got {scale!r}")
         self.baseline_name, self.scale = baseline, float(scale)
         self.baseline = make_policy(baseline, env)
-        self.tau_max = _torque_limit(env)
-        self.action_space = gym.spaces.Box(-1.0, 1.0, env.action_space.shape, dtype=np.float32)
         self._obs = None
 
     def reset(self, **kwargs):
@@ -77,15 +80,8 @@ class ResidualAction(gym.ActionWrapper):
         self._obs = obs
         return obs, r, term, trunc, info
 
-    def action(self, action):
-        base, _ = self.baseline.predict(self._obs)
-        return residual_torque(base, action, self.scale, self.tau_max)
-
-
-WRAPPERS: dict[str, type[gym.Wrapper]] = {
-    "prosthenv.agents.UnitAction": UnitAction,
-    "prosthenv.agents.ResidualAction": ResidualAction,
-}
+    def base_torque(self) -> np.ndarray:
+        return self.baseline.predict(self._obs)[0]
 
 
 def residual_wrapper_spec(residual: str | None, scale: float) -> list[Any]:
@@ -109,14 +105,11 @@ def parse_wrapper_spec(spec: Any) -> list[tuple[Callable[..., gym.Env], dict]]:
             kwargs = dict(kwargs or {})
         else:
             raise ValueError(f"env_wrapper entry must be a dotted class name or {{name: kwargs}}, got {item!r}")
-        if name in WRAPPERS:
-            cls = WRAPPERS[name]
-        else:
-            module, _, attr = name.rpartition(".")
-            try:
-                cls = getattr(importlib.import_module(module), attr)
-            except (ImportError, AttributeError, ValueError) as exc:
-                raise ValueError(f"env_wrapper {name!r} cannot be imported: {exc}") from None
+        module, _, attr = name.rpartition(".")
+        try:
+            cls = getattr(importlib.import_module(module), attr)
+        except (ImportError, AttributeError, ValueError) as exc:
+            raise ValueError(f"env_wrapper {name!r} cannot be imported: {exc}") from None
         out.append((cls, kwargs))
     return out
 
@@ -131,8 +124,8 @@ def wrap_from_spec(env: gym.Env, spec: Any) -> gym.Env:
 def residual_of(spec: Any) -> tuple[str | None, float]:
     """(baseline name, scale) of the spec's :class:`ResidualAction`, or (None, 1.0) for torques from scratch."""
     for cls, kwargs in parse_wrapper_spec(spec):
-        if cls is ResidualAction:
-            return kwargs.get("baseline", "pd"), float(kwargs.get("scale", 0.3))
+        if issubclass(cls, ResidualAction):
+            return kwargs.get("baseline", DEFAULT_BASELINE), float(kwargs.get("scale", DEFAULT_SCALE))
     return None, 1.0
 
 

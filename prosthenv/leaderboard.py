@@ -100,8 +100,8 @@ def _done(path: str, version: int, fingerprint: str | None = None) -> bool:
     return doc.get("suite", {}).get("version") == version and doc.get("policy_fingerprint") == fingerprint
 
 
-def _run_one(job: tuple[str, str, str, dict, str, str | None]) -> tuple[str, str, float]:
-    suite_name, policy, condition, spec, path, commit = job
+def _run_one(job: tuple[str, str, str, dict, str, str | None, str | None]) -> tuple[str, str, float]:
+    suite_name, policy, condition, spec, path, commit, fingerprint = job
     from prosthenv.evaluate import evaluate
 
     suite = SUITES[suite_name]
@@ -110,7 +110,7 @@ def _run_one(job: tuple[str, str, str, dict, str, str | None]) -> tuple[str, str
     doc = evaluate(policy, spec["env_id"], kwargs, suite["episodes"], suite["strides"], suite["seed"])
     doc["suite"] = {"name": suite_name, "version": suite["version"], "condition": condition}
     doc["git_commit"] = commit
-    doc["policy_fingerprint"] = policy_fingerprint(policy)
+    doc["policy_fingerprint"] = fingerprint
     doc["wall_time_s"] = time.perf_counter() - t0
     os.makedirs(os.path.dirname(path), exist_ok=True)
     tmp = f"{path}.tmp{os.getpid()}"
@@ -131,14 +131,15 @@ def run_suite(suite_name: str, policies: list[str], out: str = "results", worker
     commit = git_commit()
     jobs, skipped = [], 0
     for policy in policies:
+        fingerprint = policy_fingerprint(policy)
         for condition, spec in suite["conditions"].items():
             if not supports(policy, spec["env_id"], spec["env_kwargs"]):
                 continue  # e.g. a knee–ankle controller on the ankle-only transtibial id
             path = run_path(out, suite_name, policy, condition)
-            if _done(path, suite["version"], policy_fingerprint(policy)):
+            if _done(path, suite["version"], fingerprint):
                 skipped += 1
             else:
-                jobs.append((suite_name, policy, condition, spec, path, commit))
+                jobs.append((suite_name, policy, condition, spec, path, commit, fingerprint))
     total = len(jobs) + skipped
     log(f"suite {suite_name} v{suite['version']}: {total} runs, {skipped} already done, {len(jobs)} to run "
         f"on {workers} worker(s)")
