@@ -11,6 +11,12 @@ Env kwarg ``disturbance`` (``None``: none), a dict with any of:
   appears during each prosthesis stance") and the prosthetic foot during the next swing; it goes
   when the next one appears. The virtual human does not see it (its gait is not adapted): a trip is
   a fall when a segment touches it, otherwise the feet may step on it.
+* ``random_push_n`` [N], ``random_push_rate_hz``, ``random_push_duration_s``: horizontal torso pushes at
+  random times (a Poisson process of this rate, from stride ``start_stride`` on), each of a force drawn
+  uniformly from ``[-random_push_n, random_push_n]`` and held for ``random_push_duration_s`` (0.1 s) —
+  not A19's protocol but domain randomisation for training robust agents (and a robustness test).
+  Drawn from the env's ``np_random`` at every control step while enabled, so an episode stays
+  reproducible from its seed.
 
 :func:`max_tolerated` searches the maximum disturbance tolerated (MDT) without a fall, A19's metric.
 """
@@ -24,6 +30,7 @@ DISTURBANCE_DEFAULTS: dict[str, float] = {
     "push_x_n": 0.0, "push_z_n": 0.0, "push_duration_s": 0.01,
     "obstacle_m": 0.0, "obstacle_length_m": 0.05, "obstacle_gap_m": 0.05,
     "start_stride": 2,
+    "random_push_n": 0.0, "random_push_rate_hz": 0.0, "random_push_duration_s": 0.1,
 }
 KINDS = {"push_x": "push_x_n", "push_z": "push_z_n", "obstacle": "obstacle_m"}
 """MDT search kinds → the disturbance key they scale."""
@@ -44,14 +51,18 @@ def parse_disturbance(spec: dict | None) -> dict[str, float] | None:
         if not isinstance(v, (int, float)) or v != v:
             raise ValueError(f"disturbance {k!r} must be a number, got {v!r}")
         d[k] = float(v)
-    if d["push_duration_s"] <= 0:
-        raise ValueError(f"push_duration_s must be > 0, got {d['push_duration_s']}")
+    if d["push_duration_s"] <= 0 or d["random_push_duration_s"] <= 0:
+        raise ValueError(f"push_duration_s and random_push_duration_s must be > 0, got {d['push_duration_s']}"
+                         f" and {d['random_push_duration_s']}")
+    if d["random_push_n"] < 0 or d["random_push_rate_hz"] < 0:
+        raise ValueError("random_push_n and random_push_rate_hz must be >= 0")
     if not 0.0 <= d["obstacle_m"] <= OBSTACLE_MAX_M:
         raise ValueError(f"obstacle_m must be in [0, {OBSTACLE_MAX_M}] m, got {d['obstacle_m']}")
     if d["obstacle_length_m"] <= 0 or d["obstacle_gap_m"] < 0 or d["start_stride"] < 0:
         raise ValueError("obstacle_length_m must be > 0, obstacle_gap_m and start_stride >= 0")
     d["start_stride"] = int(d["start_stride"])
-    if d["push_x_n"] == 0.0 and d["push_z_n"] == 0.0 and d["obstacle_m"] == 0.0:
+    if (d["push_x_n"] == 0.0 and d["push_z_n"] == 0.0 and d["obstacle_m"] == 0.0
+            and d["random_push_n"] * d["random_push_rate_hz"] == 0.0):
         return None
     return d
 

@@ -44,6 +44,20 @@ def test_push_at_prosthesis_toe_off_acts_and_a_strong_push_fells_the_walker(make
     assert fell
 
 
+def test_random_pushes_are_seeded_and_act(make_env):
+    """Training-time domain randomisation: pushes at random times, reproducible from the seed."""
+    kw = {"subject": "S1", "max_strides": 4, "disturbance": {"random_push_n": 150, "random_push_rate_hz": 2.0,
+                                                             "start_stride": 0}}
+    base, _ = _run(make_env(subject="S1", max_strides=4))
+    a, _ = _run(make_env(**kw))
+    b, _ = _run(make_env(**kw))
+    n = min(len(a), len(base))
+    assert np.array_equal(a, b)  # same seed, same pushes
+    assert not np.allclose(a[:n], base[:n])  # the pushes act
+    with pytest.raises(ValueError, match="random_push"):
+        parse_disturbance({"random_push_n": -1.0, "random_push_rate_hz": 1.0})
+
+
 def test_obstacle_appears_ahead_of_the_prosthetic_toe(make_env):
     env = make_env(subject="S1", max_strides=4, disturbance={"obstacle_m": 0.01, "start_stride": 0})
     pol = make_policy("pd", env)

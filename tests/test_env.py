@@ -74,7 +74,9 @@ def test_bad_kwargs():
     with pytest.raises(ValueError, match="obs_mode"):
         gym.make("prosthenv/TransfemoralWalk-v0", obs_mode="pixels")
     with pytest.raises(ValueError, match="reward weight"):
-        gym.make("prosthenv/TransfemoralWalk-v0", reward_weights={"speed": 1.0})
+        gym.make("prosthenv/TransfemoralWalk-v0", reward_weights={"style": 1.0})
+    with pytest.raises(ValueError, match="finite number"):
+        gym.make("prosthenv/TransfemoralWalk-v0", reward_weights={"speed": float("nan")})
     with pytest.raises(ValueError, match="integer multiple"):
         gym.make("prosthenv/TransfemoralWalk-v0", control_hz=300)
     with pytest.raises(ValueError, match="human_hz"):
@@ -86,7 +88,21 @@ def test_reward_terms_in_info(make_env):
     obs, _ = env.reset(seed=0)
     pol = make_policy("pd", env)
     _, r, _, _, info = env.step(pol.predict(obs)[0])
-    assert set(info["reward_terms"]) == {"track", "alive", "effort"}
+    assert set(info["reward_terms"]) == {"track", "alive", "effort", "speed"}
+    assert r == pytest.approx(sum(info["reward_terms"].values()))
+
+
+def test_speed_reward_term_penalises_leaving_the_target_speed(make_env):
+    """``reward_weights={"speed": w}`` adds −w·((v̄ − v*)/v*)², v̄ the human's stride-averaged speed."""
+    env = make_env(reward_weights={"speed": 10.0})
+    obs, _ = env.reset(seed=0)
+    pol = make_policy("pd", env)
+    for _ in range(300):
+        obs, r, term, trunc, info = env.step(pol.predict(obs)[0])
+    h = env.unwrapped.human
+    expected = -10.0 * ((h.mean_speed - h.speed) / h.speed) ** 2
+    assert info["reward_terms"]["speed"] == pytest.approx(expected)
+    assert expected < 0.0
     assert r == pytest.approx(sum(info["reward_terms"].values()))
 
 

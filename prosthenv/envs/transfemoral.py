@@ -31,9 +31,16 @@ torque limits (≈ 120 / 175 N·m: motor 1 N·m × 120:1 / 175:1). Out-of-range 
 :data:`~prosthenv.envs.observation.FULL_EXTRA_FIELDS`).
 
 ## Rewards (every term also in ``info["reward_terms"]``)
-``r = w_track · exp(-(e_knee² + e_ankle²) / σ²) + w_alive − w_effort · Σ (τ_i / τ_max,i)²``,
-``e`` the tracking error against the reference at the estimated phase, σ = 0.1 rad; defaults
-``w_track = 1, w_alive = 1, w_effort = 0.1`` (kwarg ``reward_weights``).
+``r = w_track · exp(-(e_knee² + e_ankle²) / σ²) + w_alive − w_effort · Σ (τ_i / τ_max,i)²
+− w_speed · ((v̄ − v*) / v*)²``,
+``e`` the tracking error against the reference at the estimated phase, σ = 0.1 rad; ``v̄`` the
+human's forward speed low-passed over one stride (``VirtualHuman.mean_speed``), ``v*`` the target
+speed; defaults ``w_track = 1, w_alive = 1, w_effort = 0.1, w_speed = 0`` (kwarg ``reward_weights``).
+Why: tracking is the benchmark's metric, ``alive`` pays for every step not fallen (a fall ends the
+episode and forfeits the rest), the effort term keeps torques off the limits. ``speed`` (off by
+default) is for agents: a residual agent can buy tracking by changing the walking speed, and a gait
+far from the human's chosen speed is closer to a fall (results/STATUS.md, issue 7).
+A fall step pays only its effort term.
 
 ## Termination and truncation
 ``terminated`` on a fall: hip below 60 % of the reference hip height, trunk pitched more than 0.7 rad,
@@ -62,7 +69,8 @@ human motor control is slower than a device's control loop; must divide ``contro
 simulated one), ``sensors`` ("ideal" | "realistic" | dict, :mod:`prosthenv.sensors`),
 ``obs_mode="intent"`` (appends the terrain mode one-hot, ground angle and stair rise),
 ``disturbance`` (dict, :mod:`prosthenv.disturbance`: pushes on the torso at every prosthesis toe-off
-and an obstacle appearing at every prosthesis heel strike — Azimi et al. 2019's protocol).
+and an obstacle appearing at every prosthesis heel strike — Azimi et al. 2019's protocol; or
+horizontal pushes at random times, a seeded domain randomisation for training agents).
 
 Terrain: the observation's reference fields stay the *level* reference (a device without intent
 recognition); ``info["desired"]`` — the RMSE target — is the terrain-appropriate reference
@@ -97,7 +105,7 @@ from prosthenv.phase import STANCE, PhaseEstimator
 from prosthenv.reference import GaitReference
 from prosthenv.sim import WalkerSim
 
-DEFAULT_REWARD_WEIGHTS = {"track": 1.0, "alive": 1.0, "effort": 0.1}
+DEFAULT_REWARD_WEIGHTS = {"track": 1.0, "alive": 1.0, "effort": 0.1, "speed": 0.0}
 START_PHASE = 0.8  # start in prosthesis mid-swing, sound foot flat in mid-stance
 TRACK_SIGMA = 0.1
 ALPHA_TAU = 0.3  # s, low-pass of the ground angle the human (and intent recognition) perceives
@@ -134,6 +142,8 @@ class TransfemoralWalkEnv(gym.Env):
         for k, v in (reward_weights or {}).items():
             if k not in weights:
                 raise ValueError(f"unknown reward weight {k!r}; allowed: {sorted(weights)}")
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+                raise ValueError(f"reward weight {k!r} must be a finite number, got {v!r}")
             weights[k] = float(v)
         self.reward_weights = weights
         self.terrain_params = parse_terrain(terrain)
@@ -260,7 +270,7 @@ class TransfemoralWalkEnv(gym.Env):
         self._update_context()
         self._measure()
         obs = self._observation()
-        info = self._info(fall=False, terms={k: 0.0 for k in ("track", "alive", "effort")})
+        info = self._info(fall=False, terms={k: 0.0 for k in DEFAULT_REWARD_WEIGHTS})
         # The episode's world (reset info only): terrain id + parameters, surface, subject.
         info.update(terrain=self.terrain.info(), surface=dict(self.surface), disturbance=self.disturbance,
                     subject={"name": self.subject.name, "height": self.subject.height, "mass": self.subject.mass,
@@ -311,6 +321,7 @@ class TransfemoralWalkEnv(gym.Env):
             "track": w["track"] * math.exp(-float(e @ e) / TRACK_SIGMA**2),
             "alive": w["alive"],
             "effort": -w["effort"] * float(np.sum((clipped / self.torque_limit) ** 2)),
+            "speed": -w["speed"] * ((self.human.mean_speed - self.human.speed) / self.human.speed) ** 2,
         }
         reward = float(sum(terms.values())) if not fall else terms["effort"]
         truncated = bool(not fall and (self.strides >= self.max_strides or self._time >= self.max_time - 1e-9))
@@ -326,6 +337,10 @@ class TransfemoralWalkEnv(gym.Env):
         """Pushes at true prosthesis toe-off, an obstacle at true prosthesis heel strike
         (:mod:`prosthenv.disturbance`); acts from the next control step on."""
         d, sim = self.disturbance, self.sim
+        if d["random_push_rate_hz"] > 0.0 and self.strides >= d["start_stride"] and self._push_left == 0:
+            if self.np_random.random() < d["random_push_rate_hz"] * self.dt:
+                sim.push((float(self.np_random.uniform(-1.0, 1.0)) * d["random_push_n"], 0.0))
+                self._push_left = max(int(round(d["random_push_duration_s"] / self.dt)), 1)
         down = bool(self._contacts.active[2:].any())
         if down != self._p_down and self.strides >= d["start_stride"]:
             if not down and (d["push_x_n"] or d["push_z_n"]):
