@@ -178,11 +178,12 @@ def write_tables(suite_name: str, policies: list[str], out: str) -> dict:
     board: dict[str, Any] = {"suite": suite_name, "version": suite["version"], "description": suite["description"],
                              "conditions": {}}
     docs: dict[str, dict[str, dict]] = {}
+    fingerprints = {p: policy_fingerprint(p) for p in policies}  # an agent's runs count only for its files
     for condition in suite["conditions"]:
         rows, docs[condition] = [], {}
         for policy in policies:
             path = run_path(out, suite_name, policy, condition)
-            if not _done(path, suite["version"]):
+            if not _done(path, suite["version"], fingerprints[policy]):
                 continue
             with open(path) as f:
                 doc = json.load(f)

@@ -73,7 +73,10 @@ def test_train_evaluate_resume_load(tmp_path, total):
 
 def test_deployed_agent_acts_as_trained(tmp_path):
     """SB3Policy's action = the training wrapper's action for the same agent output."""
-    path = train("ppo", timesteps=256, n_envs=1, out=str(tmp_path / "a"), residual="pd", residual_scale=0.1)
+    path = train("ppo", timesteps=256, n_envs=1, out=str(tmp_path / "a"), residual="pd", residual_scale=0.1,
+                 env_kwargs={"subject": "S2"})
+    with open(tmp_path / "a" / "config.json") as f:  # the YAML's env_kwargs (reward's speed term) + the caller's
+        assert json.load(f)["env_kwargs"] == {**load_hyperparams("ppo", ENV)["env_kwargs"], "subject": "S2"}
     env = gym.make(ENV)
     policy = SB3Policy(env, path)
     wrapped = wrap_for_agent(gym.make(ENV), residual="pd", residual_scale=0.1)
@@ -110,10 +113,13 @@ def test_leaderboard_reruns_an_agent_retrained_under_the_same_path(tmp_path, mon
     kw = dict(timesteps=256, n_envs=1, out=str(tmp_path / "a"), residual="pd", residual_scale=0.1)
     name = f"sb3:{train('ppo', seed=0, **kw)}"
     logs: list[str] = []
-    lb.run_suite("tiny-agent", [name], str(tmp_path / "lb"), workers=1, log=logs.append)
+    board = lb.run_suite("tiny-agent", [name], str(tmp_path / "lb"), workers=1, log=logs.append)
+    assert [r["policy"] for r in board["conditions"]["flat-S1"]] == [name]  # the agent is on the board
     lb.run_suite("tiny-agent", [name], str(tmp_path / "lb"), workers=1, log=logs.append)
     assert any("nothing to recompute" in m for m in logs)
     train("ppo", seed=1, **kw)  # a different agent, same file name
     logs.clear()
     lb.run_suite("tiny-agent", [name], str(tmp_path / "lb"), workers=1, log=logs.append)
     assert any("0 already done, 1 to run" in m for m in logs)
+    board = lb.write_tables("tiny-agent", [name], str(tmp_path / "lb"))
+    assert [r["policy"] for r in board["conditions"]["flat-S1"]] == [name]
