@@ -10,10 +10,13 @@
   (``make_policy("sb3:DIR/model.zip", env)``), so agents and baselines are evaluated by the same code.
 
 Reward (the env's, documented in its docstring): ``w_track · exp(−‖e‖²/σ²) + w_alive − w_effort ·
-Σ(τ/τ_max)²`` — a bounded tracking term (so a fall, which ends the rewards, costs the most), a
-constant alive bonus, and a small effort penalty against bang-bang torques. The reward has no
-speed term: a tracking-greedy agent may slow down (the v2 PPO agent walked 12 % under the target
-speed and fell more often, results/STATUS.md).
+Σ(τ/τ_max)² − w_speed · ((v̄ − v*)/v*)²`` — a bounded tracking term (so a fall, which ends the rewards,
+costs the most), a constant alive bonus, a small effort penalty against bang-bang torques, and a speed
+term (off in the env, ``reward_weights.speed = 10`` in the PPO YAML's ``env_kwargs``): without it a
+tracking-greedy residual agent changes the walking speed to track better (the v2 PPO agent walked 12 %
+under the target and fell in 9/20 long walks), and a gait away from the human's chosen speed is
+closer to a fall. With it and a ±10 % residual, PPO seed 1 walked at the target speed and fell in 1/20
+(results/STATUS.md).
 """
 
 from .policy import ALGOS, SB3Policy, agent_files, algo_class

@@ -223,7 +223,8 @@ def train(algo: str, env_id: str = "prosthenv/TransfemoralWalk-v0", env_kwargs: 
     """Train ``algo`` on ``env_id`` for ``timesteps`` env steps in total; returns ``out/model.zip``.
 
     ``timesteps``/``n_envs`` override the YAML values; ``residual``/``residual_scale`` override its
-    ``env_wrapper`` (see :func:`resolve_wrapper`). ``eval_freq > 0`` evaluates every ``eval_freq``
+    ``env_wrapper`` (see :func:`resolve_wrapper`); ``env_kwargs`` are laid over the YAML's
+    ``env_kwargs`` (key by key, the caller's win). ``eval_freq > 0`` evaluates every ``eval_freq``
     steps. ``resume=True`` continues from the newest checkpoint in ``out`` (same algo, env and
     wrapper, else a ValueError) up to ``timesteps`` in total. ``torch_threads`` (default 1: the
     64×64 networks gain little from more, and on a 2-core machine a second thread competes with the
@@ -233,8 +234,9 @@ def train(algo: str, env_id: str = "prosthenv/TransfemoralWalk-v0", env_kwargs: 
     from stable_baselines3.common.callbacks import CheckpointCallback
     from stable_baselines3.common.vec_env import VecNormalize
 
-    env_kwargs = dict(env_kwargs or {})
     hp = load_hyperparams(algo, env_id)
+    # the YAML's env_kwargs (rl-zoo3 reads the same key) under the caller's: the caller's keys win
+    env_kwargs = {**(hp.pop("env_kwargs", None) or {}), **(env_kwargs or {})}
     total = int(timesteps if timesteps is not None else hp["n_timesteps"])
     n = int(n_envs if n_envs is not None else hp.get("n_envs", 1))
     normalize = bool(hp.get("normalize", True))
