@@ -61,6 +61,15 @@ from prosthenv.qp import DenseQP
 from prosthenv.reference import GaitReference
 
 VARIANTS = ("nosensor", "forceest", "sensor", "ess")
+#: ε per variant (one config object per controller; the thesis gives no ε). Swept with
+#: ``scripts/idclfqp_sweep.py`` (S1 seeds 0–2 × 20 strides, knee / ankle RMSE): ``sensor`` 0.03 → 0.046 /
+#: 0.084, 0.02 → 0.031 / 0.060, 0.015 → 0.023 / 0.054, 0.01 → 0.0135 / 0.041, and 0.007 / 0.005 fell within
+#: 1–8 strides (K_d·dt = 2·dt/ε > 1 at the 200 Hz control rate): 0.01 is the smallest stable value, and
+#: the full-order oracle (which uses the ``sensor`` config) also walks better with it. Without force
+#: sensing the controller cannot hold that stiffness — ε = 0.01 made ``nosensor`` fall on 5/5 S1 seeds
+#: (0/5 at 0.03) and ``forceest`` on 5/5 S2 seeds (1/5 at 0.03) — so they keep 0.03 (≈ `pd`'s swing-knee
+#: bandwidth, the value all variants had before the sweep).
+DEFAULT_EPS = {"nosensor": 0.03, "forceest": 0.03, "sensor": 0.01, "ess": 0.01}
 NQ, NU, NL = 5, 2, 3
 NY = NQ + NU + NL + 1  # + ζ
 
@@ -70,7 +79,8 @@ class IDCLFQPConfig:
     """Everything the thesis leaves unspecified (one place)."""
 
     variant: str = "sensor"
-    eps: float = 0.03  # RES-CLF ε (rate ~ 1/ε): ≈ the `pd` baseline's swing-knee bandwidth
+    #: RES-CLF ε (rate ~ 1/ε); None → the variant's default in :data:`DEFAULT_EPS`.
+    eps: float | None = None
     q_weights: tuple[float, float] = (1.0, 1.0)  # CARE Q = diag(q_y I, q_v I)
     kp: float | None = None  # ν_pd gains [1/s², 1/s]; default 1/ε², 2/ε (critically damped)
     kd: float | None = None
@@ -86,6 +96,8 @@ class IDCLFQPConfig:
     def __post_init__(self) -> None:
         if self.variant not in VARIANTS:
             raise ValueError(f"unknown ID-CLF-QP variant {self.variant!r}; allowed: {VARIANTS}")
+        if self.eps is None:
+            object.__setattr__(self, "eps", DEFAULT_EPS[self.variant])
         if not 0.0 < self.eps < 1.0:
             raise ValueError(f"eps must be in (0, 1), got {self.eps}")
         if self.window < 1:

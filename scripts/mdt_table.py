@@ -6,7 +6,9 @@ at every prosthesis toe-off) and an obstacle (at every prosthesis heel strike): 
 which S1 seed 0 walks ``--strides`` strides (A19: 40 steps = 20 strides) without a fall, 1 N / 1 mm
 resolution. Writes ``OUT/mdt.json`` and ``OUT/table.md``.
 
-    python scripts/mdt_table.py --out results/disturbance
+    python scripts/mdt_table.py --out results/disturbance [--policies a,b]
+
+``--policies`` re-runs only those rows; the other rows of an existing ``OUT/mdt.json`` are kept.
 """
 
 from __future__ import annotations
@@ -91,6 +93,13 @@ def main() -> None:
         doc[p][kind] = out
     doc_all = {"env_id": ENV, "env_kwargs": KW, "strides": a.strides, "wall_s": time.perf_counter() - t0,
                "command": f"python scripts/mdt_table.py --out {a.out} --strides {a.strides}", "results": doc}
+    path = os.path.join(a.out, "mdt.json")
+    if os.path.exists(path):  # re-running some policies keeps the others' rows (same protocol only)
+        with open(path) as f:
+            old = json.load(f)
+        if old.get("strides") == a.strides and old.get("env_kwargs") == KW:
+            doc_all["results"] = {**old["results"], **doc}
+            doc_all["rerun"] = {**old.get("rerun", {}), **{p: doc_all["command"] + f" --policies {p}" for p in policies}}
     os.makedirs(a.out, exist_ok=True)
     with open(os.path.join(a.out, "mdt.json"), "w") as f:
         json.dump(doc_all, f, indent=2)
