@@ -321,7 +321,7 @@ class TransfemoralWalkEnv(gym.Env):
             "track": w["track"] * math.exp(-float(e @ e) / TRACK_SIGMA**2),
             "alive": w["alive"],
             "effort": -w["effort"] * float(np.sum((clipped / self.torque_limit) ** 2)),
-            "speed": -w["speed"] * ((self.human.mean_speed - self.human.speed) / self.human.speed) ** 2,
+            "speed": -w["speed"] * float((self.human.mean_speed - self.human.speed) / self.human.speed) ** 2,
         }
         reward = float(sum(terms.values())) if not fall else terms["effort"]
         truncated = bool(not fall and (self.strides >= self.max_strides or self._time >= self.max_time - 1e-9))
