@@ -179,7 +179,8 @@ def evaluate(policy_name: str, env_id: str, env_kwargs: dict[str, Any] | None = 
             "gait_cycle": merge_gait_cycles(cycles)}
 
 
-def write_json(doc: dict, path: str) -> None:
+def write_json(doc: dict | list, path: str) -> None:
+    """``doc`` as indented JSON at ``path`` (evaluation documents, script result tables)."""
     with open(path, "w") as f:
         json.dump(doc, f, indent=2)
         f.write("\n")

@@ -8,7 +8,6 @@ wrong p̂(0)): fall rate, knee/ankle RMSE and the final ‖p̂ − p‖/‖p‖ 
 from __future__ import annotations
 
 import argparse
-import json
 import math
 from dataclasses import replace
 
@@ -16,7 +15,7 @@ import gymnasium as gym
 
 import prosthenv  # noqa: F401
 from prosthenv.baselines.adaptive import LAWS, AdaptivePolicy
-from prosthenv.evaluate import run_episodes, summarize
+from prosthenv.evaluate import run_episodes, summarize, write_json
 
 VARIANTS = {
     "shipped": lambda c: c,
@@ -52,8 +51,7 @@ def main() -> None:
                   f"{s['rmse_ankle']:.4f} | {errors} |", flush=True)
     env.close()
     if args.out:
-        with open(args.out, "w") as f:
-            json.dump(rows, f, indent=1)
+        write_json(rows, args.out)
 
 
 if __name__ == "__main__":

@@ -12,13 +12,12 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-import json
 
 import gymnasium as gym
 
 import prosthenv  # noqa: F401
 from prosthenv.baselines.idclfqp import IDCLFQPConfig, IDCLFQPPolicy
-from prosthenv.evaluate import run_episodes, summarize
+from prosthenv.evaluate import run_episodes, summarize, write_json
 
 FIELDS = {f.name: f.type for f in dataclasses.fields(IDCLFQPConfig)}
 
@@ -57,8 +56,7 @@ def main() -> None:
               f"{s['clf_relaxation_active'] or 0:.2f} |", flush=True)
     env.close()
     if args.out:
-        with open(args.out, "w") as f:
-            json.dump(rows, f, indent=1)
+        write_json(rows, args.out)
 
 
 if __name__ == "__main__":
