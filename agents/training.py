@@ -27,6 +27,8 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
+from prosthenv.evaluate import HEADLINE_FIELDS
+
 from .policy import ALGOS, SB3Policy, algo_class
 from .wrappers import residual_of, residual_wrapper_spec, wrap_from_spec
 
@@ -109,8 +111,6 @@ def make_vec_env(env_id: str, env_kwargs: dict, n_envs: int, seed: int, env_wrap
                             monitor_kwargs={"override_existing": not append_monitor})
 
 
-EVAL_FIELDS = ("fall_rate", "strides_mean", "rmse_knee", "rmse_ankle", "speed_mps")
-"""Summary fields a periodic evaluation records (``evaluations.json``, TensorBoard ``eval/*``)."""
 
 
 def _eval_key(summary: dict) -> tuple[float, float]:
@@ -158,11 +158,11 @@ def make_benchmark_eval_callback(env_id: str, env_kwargs: dict, env_wrapper: Any
             records, _ = run_episodes(self.env, policy, episodes, seed)
             s = summarize(records)
             row = {"timesteps": int(self.num_timesteps), "episodes": episodes, "strides": strides, "seed": seed,
-                   **{k: s[k] for k in EVAL_FIELDS}}
+                   **{k: s[k] for k in HEADLINE_FIELDS}}
             self.history.append(row)
             with open(self.log_path, "w") as f:
                 json.dump(self.history, f, indent=1)
-            for k in EVAL_FIELDS:
+            for k in HEADLINE_FIELDS:
                 if row[k] is not None:
                     self.logger.record(f"eval/{k}", row[k])
             if _eval_key(s) < self.best:

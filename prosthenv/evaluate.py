@@ -117,6 +117,10 @@ def merge_gait_cycles(cycles: list[dict]) -> dict:
     return out
 
 
+HEADLINE_FIELDS = ("fall_rate", "strides_mean", "rmse_knee", "rmse_ankle", "speed_mps")
+"""The summary fields a short table reports (periodic agent evaluation, the terrain table)."""
+
+
 def summarize(episodes: list[dict]) -> dict:
     """Aggregate episode records; RMSE pooled as the root of the mean of per-episode MSE."""
     def pooled(joint: str) -> float | None:

@@ -130,8 +130,9 @@ def run_suite(suite_name: str, policies: list[str], out: str = "results", worker
 
     commit = git_commit()
     jobs, skipped = [], 0
+    fingerprints = {p: policy_fingerprint(p) for p in policies}
     for policy in policies:
-        fingerprint = policy_fingerprint(policy)
+        fingerprint = fingerprints[policy]
         for condition, spec in suite["conditions"].items():
             if not supports(policy, spec["env_id"], spec["env_kwargs"]):
                 continue  # e.g. a knee–ankle controller on the ankle-only transtibial id
@@ -154,7 +155,7 @@ def run_suite(suite_name: str, policies: list[str], out: str = "results", worker
                 done += 1
                 log(progress_line(done, len(jobs), skipped, time.perf_counter() - t0,
                                   f"{policy} on {condition} ({wall:.0f} s)"))
-    return write_tables(suite_name, policies, out)
+    return write_tables(suite_name, policies, out, fingerprints)
 
 
 def progress_line(done: int, todo: int, skipped: int, elapsed: float, what: str, width: int = 20) -> str:
@@ -170,15 +171,17 @@ def _score(s: dict) -> tuple[float, float]:
     return s["fall_rate"], (rk if rk is not None else 9.0) + (ra if ra is not None else 9.0)
 
 
-def write_tables(suite_name: str, policies: list[str], out: str) -> dict:
-    """Rebuild ``leaderboard.json`` / ``.md`` / ``.html`` (and the plots) from the run files of ``suite_name``."""
+def write_tables(suite_name: str, policies: list[str], out: str, fingerprints: dict[str, str | None] | None = None) -> dict:
+    """Rebuild ``leaderboard.json`` / ``.md`` / ``.html`` (and the plots) from the run files of ``suite_name``;
+    an agent's runs count only for its current files (``fingerprints``: computed here unless given)."""
     from prosthenv.report import write_report
 
     suite = SUITES[suite_name]
     board: dict[str, Any] = {"suite": suite_name, "version": suite["version"], "description": suite["description"],
                              "conditions": {}}
     docs: dict[str, dict[str, dict]] = {}
-    fingerprints = {p: policy_fingerprint(p) for p in policies}  # an agent's runs count only for its files
+    if fingerprints is None:
+        fingerprints = {p: policy_fingerprint(p) for p in policies}
     for condition in suite["conditions"]:
         rows, docs[condition] = [], {}
         for policy in policies:

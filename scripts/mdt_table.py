@@ -101,7 +101,7 @@ def main() -> None:
             doc_all["results"] = {**old["results"], **doc}
             doc_all["rerun"] = {**old.get("rerun", {}), **{p: doc_all["command"] + f" --policies {p}" for p in policies}}
     os.makedirs(a.out, exist_ok=True)
-    with open(os.path.join(a.out, "mdt.json"), "w") as f:
+    with open(path, "w") as f:
         json.dump(doc_all, f, indent=2)
     text = table(doc_all)
     with open(os.path.join(a.out, "table.md"), "w") as f:

@@ -16,7 +16,7 @@ import json
 import os
 import time
 
-from prosthenv.evaluate import evaluate
+from prosthenv.evaluate import HEADLINE_FIELDS, evaluate, write_json
 
 CONDITIONS: dict[str, dict] = {
     "slope+8": {"terrain": {"type": "slope", "angle_deg": 8}},
@@ -33,7 +33,6 @@ CONDITIONS: dict[str, dict] = {
     "sidewalk": {"surface": "sidewalk"},
     "mixed": {"terrain": "mixed"},
 }
-SUMMARY_FIELDS = ("fall_rate", "strides_mean", "rmse_knee", "rmse_ankle", "speed_mps")
 
 
 def main() -> None:
@@ -50,10 +49,6 @@ def main() -> None:
     unknown = [n for n in names if n not in CONDITIONS]
     if unknown:
         raise SystemExit(f"unknown conditions {unknown}; allowed: {sorted(CONDITIONS)}")
-    doc = {}
-    if args.out and os.path.exists(args.out):
-        with open(args.out) as f:
-            doc = json.load(f)
     print("| condition | fall rate | strides (mean) | RMSE knee / ankle (rad) | speed (m/s) | wall s |")
     print("|---|---|---|---|---|---|")
     for name in names:
@@ -63,19 +58,19 @@ def main() -> None:
             kwargs["obs_mode"] = "intent"
         d = evaluate(args.policy, "prosthenv/TransfemoralWalk-v0", kwargs, args.episodes, args.strides, args.seed)
         s = d["summary"]
-        row = {k: s[k] for k in SUMMARY_FIELDS}
+        row = {k: s[k] for k in HEADLINE_FIELDS}
         row.update(env_kwargs=kwargs, episodes=args.episodes, strides=args.strides, seed=args.seed,
                    strides_per_episode=[e["strides"] for e in d["episodes"]], versions=d["versions"])
         print(f"| {name} | {s['fall_rate']:.2f} | {s['strides_mean']:.1f} | {s['rmse_knee']:.3f} / "
               f"{s['rmse_ankle']:.3f} | {s['speed_mps']:.2f} | {time.time() - t0:.0f} |", flush=True)
-        if args.out:  # re-read so parallel runs on other conditions are kept
+        if args.out:  # read just before writing, so parallel runs on other conditions are kept
+            doc = {}
             if os.path.exists(args.out):
                 with open(args.out) as f:
                     doc = json.load(f)
             doc.setdefault(args.policy, {})[name] = row
             os.makedirs(os.path.dirname(args.out) or ".", exist_ok=True)
-            with open(args.out, "w") as f:
-                json.dump(doc, f, indent=1)
+            write_json(doc, args.out)
 
 
 if __name__ == "__main__":
