@@ -23,9 +23,8 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-from prosthenv.adaptation import offsets, velocity_offsets
+from prosthenv.adaptation import TerrainContext, leg_offsets, leg_velocity_offsets
 from prosthenv.envs.observation import INTENT_FIELDS, index
-from prosthenv.terrain import MODES
 
 
 @dataclass(frozen=True)
@@ -76,10 +75,9 @@ class PDPolicy:
         kp, kd = self._gains[bool(o[self._i_dom] > 0.5)]
         qd, vd = o[self._i_qd], o[self._i_vd]
         if self.config.mode_aware:
-            intent = o[self._i_intent]
-            terrain = MODES[int(np.argmax(intent[:len(MODES)]))]
-            alpha, rise, s = float(intent[-2]), float(intent[-1]), float(o[self._i_s])
-            qd = qd + offsets(terrain, alpha, rise, s)[1:]
-            vd = vd + velocity_offsets(terrain, alpha, rise, s, 1.0 / self._stride_time)[1:]
+            ctx = TerrainContext.from_intent(o[self._i_intent])
+            (own, other), s = ctx.steps[::-1], float(o[self._i_s])
+            qd = qd + leg_offsets(own, other, ctx.alpha, s)[1:]
+            vd = vd + leg_velocity_offsets(own, other, ctx.alpha, s, 1.0 / self._stride_time)[1:]
         u = kp * (qd - o[self._i_q]) + kd * (vd - o[self._i_v])
         return np.clip(u[self._joints], self._low, self._high).astype(np.float32), state

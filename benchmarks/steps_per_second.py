@@ -4,7 +4,11 @@ actions), both measured in this run on this machine.
 The two are measured in alternating rounds (machines here are shared and their speed drifts), and
 the median of the per-round ratios is reported with every round's numbers.
 
-    python benchmarks/steps_per_second.py [--seconds 3] [--rounds 5] [--env-kwargs JSON]
+    python benchmarks/steps_per_second.py [--seconds 3] [--rounds 5] [--env-kwargs JSON] [--compare JSON]
+
+``--compare JSON`` also measures TransfemoralWalk-v0 with those kwargs in the same rounds and reports
+its median speed relative to the ``--env-kwargs`` one (e.g. ``--compare '{"terrain": "mixed"}'``:
+mixed terrain against flat ground, issue 3's "within 20 %").
 """
 
 from __future__ import annotations
@@ -42,6 +46,8 @@ def main() -> None:
     ap.add_argument("--seconds", type=float, default=3.0, help="seconds per measurement slice")
     ap.add_argument("--rounds", type=int, default=5)
     ap.add_argument("--env-kwargs", type=json.loads, default={}, help="kwargs of TransfemoralWalk-v0")
+    ap.add_argument("--compare", type=json.loads, default=None,
+                    help="kwargs of a second TransfemoralWalk-v0 measured in the same rounds")
     args = ap.parse_args()
     w = gym.make("Walker2d-v5")
     w.action_space.seed(0)
@@ -49,15 +55,28 @@ def main() -> None:
     env = gym.make("prosthenv/TransfemoralWalk-v0", **args.env_kwargs)
     pd = make_policy("pd", env)
     ours = Loop(env, lambda o: pd.predict(o)[0])
+    other = None
+    if args.compare is not None:
+        env2 = gym.make("prosthenv/TransfemoralWalk-v0", **args.compare)
+        pd2 = make_policy("pd", env2)
+        other = Loop(env2, lambda o: pd2.predict(o)[0])
+        other.rate(0.5)
     walker.rate(0.5), ours.rate(0.5)  # warm-up
-    ratios = []
+    ratios, rel = [], []
     for r in range(args.rounds):
         a, b = walker.rate(args.seconds), ours.rate(args.seconds)
         ratios.append(b / a)
-        print(f"round {r}: Walker2d-v5 (random) {a:7.0f} steps/s | TransfemoralWalk-v0 (pd) {b:7.0f} steps/s"
-              f" | ratio {b / a:.3f}", flush=True)
+        line = (f"round {r}: Walker2d-v5 (random) {a:7.0f} steps/s | TransfemoralWalk-v0 (pd) {b:7.0f} steps/s"
+                f" | ratio {b / a:.3f}")
+        if other is not None:
+            c = other.rate(args.seconds)
+            rel.append(c / b)
+            line += f" | compare {c:7.0f} steps/s, {c / b:.3f} of it"
+        print(line, flush=True)
     print(f"env kwargs: {args.env_kwargs}")
     print(f"ratio (median of {args.rounds} rounds): {statistics.median(ratios):.3f}")
+    if other is not None:
+        print(f"compare kwargs: {args.compare}: median {statistics.median(rel):.3f} of the env-kwargs speed")
 
 
 if __name__ == "__main__":

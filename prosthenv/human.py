@@ -49,7 +49,8 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-from prosthenv.adaptation import offsets, trunk_lean
+from prosthenv.adaptation import TerrainContext
+from prosthenv.footholds import foothold_shift
 from prosthenv.params import CONTACT_RADIUS, TranstibialProsthesis, human_torque_limits
 from prosthenv.qp import OSQP_INFTY, DenseQP
 from prosthenv.reference import GaitReference
@@ -103,6 +104,15 @@ class HumanConfig:
     w_pros_toe: float = 10.0
     heel_clearance: float = 0.03  # m, extra heel height mid-swing above the reference
     fp_max: float = 0.35  # rad, bound on the foot-placement shift
+    #: m, bound on the foothold shift of a landing (prosthenv.footholds: no foot across an edge).
+    foothold_max: float = 0.2
+    #: m per rad: heel landing shift per rad of prosthesis-side thigh offset ramped in over the swing
+    #: (measured: S1, `pd`, flat, ±0.1 rad → +0.072 / −0.079 m).
+    thigh_reach: float = 0.75
+    #: Fraction of each landing's prediction error (actual − predicted heel x) the human learns.
+    land_learn: float = 0.3
+    #: m, how far ahead of a swing point the human looks for ground to clear (not past the landing).
+    clearance_lookahead: float = 0.45
     mu: float = 0.8  # friction coefficient the human assumes
     w_reg_tau: float = 1e-5
     w_reg_f: float = 1e-6
@@ -138,10 +148,14 @@ class VirtualHuman:
         lim = human_torque_limits(sim.body_model.subject)
         self.tau_max = np.append(lim, lim[1]) if self.transtibial else lim
         self.speed = reference.speed
+        g = sim.body_model.geometry
+        self._foot = float(g["toe_x"] - g["heel_x"])  # heel to toe contact point [m]
+        self._kin = mujoco.MjData(sim.model)  # scratch data for the landing-pose kinematics
+        self._reach_cache: dict = {}
         #: The ground the human sees (a :class:`prosthenv.terrain.Terrain`; None = flat) and the
-        #: terrain context ``(mode, ground angle, stair rise)`` ahead, set by the env every step.
+        #: terrain context (:class:`prosthenv.adaptation.TerrainContext`), set by the env every step.
         self.terrain = None
-        self.context: tuple[str, float, float] = ("level", 0.0, 0.0)
+        self.context = TerrainContext()
         self.reset()
 
     def reset(self, s: float = 0.0) -> None:
@@ -154,6 +168,10 @@ class VirtualHuman:
         self.felt_prosthesis_torque = np.zeros(len(self.pros_dof))
         self.last_tau = np.zeros(self.nu)
         self.qp_failures = 0
+        #: Planned landing heel x [m, world] of the current swing, sound / prosthesis side (None in stance).
+        self.foothold: list[float | None] = [None, None]
+        #: Learned error of the landing prediction [m], sound / prosthesis side (the human knows its gait).
+        self._land_bias = [0.0, 0.0]
 
     # -- QP structure ------------------------------------------------------------------------
     def _build_qp(self) -> None:
@@ -223,43 +241,89 @@ class VirtualHuman:
         cfg, sim, to = self.cfg, self.sim, self.ref.toe_off
         u = self._swing_progress(s + 0.5)
         x_rel, h, dx_rel, dh = self.ref.sound_heel(s)
-        shift = min(max(cfg.fp_kx * (v_com - self.speed), -0.15), 0.15) * u
+        fp = min(max(cfg.fp_kx * (v_com - self.speed), -0.15), 0.15)
+        # Foothold: the natural landing (reference-walk progression to the sound heel strike at
+        # s = 0.5, plus the foot-placement shift) moved off any edge (prosthenv.footholds).
+        # The chosen foothold is kept in world coordinates (self.foothold[0]) and, in late swing, the
+        # heel is steered to it (not only shifted relative to the hip: the landing phase drifts).
+        land = sim.qpos[0] + self.ref.progression(s, 0.5 if s < 0.8 else 1.5) + self._reach(0) + fp + self._land_bias[0]
+        prev = None if self.foothold[0] is None else self.foothold[0] - land
+        plan = foothold_shift(self.terrain, land, self._foot, cfg.foothold_max, prev)
+        land += plan
+        self.foothold[0] = land
+        shift = (fp + plan) * u
+        b = _smoothstep((u - 0.4) / 0.4) if plan != 0.0 else 0.0  # weight of the world-fixed foothold
         bump = cfg.heel_clearance * math.sin(math.pi * u)
         dbump = cfg.heel_clearance * math.pi * math.cos(math.pi * u) * s_dot / (1.0 - to)
         q, v = sim.qpos, sim.qvel
         J, jdqd = jac[0]
         pv = J @ v
-        ax = cfg.foot_kp * (q[0] + x_rel + shift - pts[0, 0]) + cfg.foot_kd * (v[0] + dx_rel * s_dot - pv[0]) - jdqd[0]
-        g = self._ground_ahead(pts[0, 0], u)
+        x_t = (1.0 - b) * (q[0] + x_rel + shift) + b * land
+        ax = cfg.foot_kp * (x_t - pts[0, 0]) + cfg.foot_kd * ((1.0 - b) * (v[0] + dx_rel * s_dot) - pv[0]) - jdqd[0]
+        g = self._ground_ahead(pts[0, 0], land)
         az = cfg.foot_kp * (CONTACT_RADIUS + h + bump + g - pts[0, 1]) + cfg.foot_kd * (dh * s_dot + dbump - pv[1]) - jdqd[1]
         T.add(J[0], ax, cfg.w_foot)
         T.add(J[1], az, cfg.w_foot)
-        self._toe_task(T, jac, pts, 1, s, u, s_dot, cfg.w_foot)
+        self._toe_task(T, jac, pts, 1, s, u, s_dot, cfg.w_foot, land + self._foot)
 
     def _toe_task(self, T: "_TaskStack", jac, pts: np.ndarray, k: int, s_leg_ref: float, u: float, s_dot: float,
-                  w: float) -> None:
-        """Toe of contact point ``k`` follows the reference toe height above the ground + clearance."""
+                  w: float, land: float) -> None:
+        """Toe of contact point ``k`` (landing at ``land``) follows the reference toe height above the
+        ground ahead + clearance."""
+        self._height_task(T, jac, pts, k, *self.ref.sound_toe(s_leg_ref), u, s_dot, w, land)
+
+    def _height_task(self, T: "_TaskStack", jac, pts: np.ndarray, k: int, h: float, dh: float, u: float,
+                     s_dot: float, w: float, land: float, g: float | None = None) -> None:
+        """Contact point ``k`` at height ``h`` (d/ds ``dh``) above the ground ahead (or ``g``) + clearance."""
         cfg = self.cfg
-        h, dh = self.ref.sound_toe(s_leg_ref)
         bump = cfg.heel_clearance * math.sin(math.pi * u)
         J, jdqd = jac[k]
         zv = J[1] @ self.sim.qvel
-        g = self._ground_ahead(pts[k, 0], u)
+        g = self._ground_ahead(pts[k, 0], land) if g is None else g
         acc = cfg.foot_kp * (CONTACT_RADIUS + h + bump + g - pts[k, 1]) + cfg.foot_kd * (dh * s_dot - zv) - jdqd[1]
         T.add(J[1], acc, w)
 
-    def _ground_ahead(self, x: float, u: float) -> float:
+    def _ground_ahead(self, x: float, land: float, lookahead: float | None = None) -> float:
         """Ground height a swing point at ``x`` must clear: the highest ground from just behind it to
-        where it will be over the rest of its swing (``u``: swing progress) — the human sees the ground."""
+        ``lookahead`` ahead (default ``clearance_lookahead``), but not past its landing point ``land``
+        — the human sees the ground."""
         if self.terrain is None or self.terrain.flat:
             return 0.0
-        return self.terrain.ground_max(x - 0.03, x + 0.3 * (1.0 - u) + 0.03)
+        ahead = self.cfg.clearance_lookahead if lookahead is None else lookahead
+        return self.terrain.ground_max(x - 0.03, max(min(x + ahead, land), x) + 0.03)
 
     def _ground_under(self, xs) -> float:
         """Mean ground height under the points ``xs`` (supporting feet)."""
         if self.terrain is None or self.terrain.flat:
             return 0.0
-        return float(np.mean(self.terrain.height(np.asarray(xs))))
+        return sum(self.terrain.height_at(float(x)) for x in xs) / len(xs)
+
+    def _reach(self, leg: int) -> float:
+        """Heel x relative to the hip at the heel strike of ``leg`` (0 sound, 1 prosthesis) in the
+        reference pose adapted to the current terrain context (forward kinematics; cached)."""
+        c = self.context
+        key = (leg, c.steps, round(c.alpha, 2), round(c.pitch, 2))
+        r = self._reach_cache.get(key)
+        if r is None:
+            s = 0.5 if leg == 0 else 0.0  # prosthesis phase at that leg's heel strike
+            d, ref = self._kin, self.ref
+            d.qpos[:] = 0.0
+            beta = c.lean()
+            d.qpos[2] = ref.torso_lean + beta
+            d.qpos[3:9] = np.concatenate([ref.leg_at(s + 0.5)[0:3] + c.offsets(0, s + 0.5),
+                                          ref.leg_at(s)[0:3] + c.offsets(1, s)])
+            d.qpos[[3, 6]] += beta
+            mujoco.mj_kinematics(self.sim.model, d)
+            r = self._reach_cache[key] = float(d.geom_xpos[self.sim.contact_geoms[2 * leg], 0])
+        return r
+
+    def _landed(self, leg: int, heel_x: float) -> None:
+        """A swing of ``leg`` (0 sound, 1 prosthesis) ended with the heel at ``heel_x``: learn the error
+        of the planned landing and clear the plan."""
+        err = heel_x - self.foothold[leg] if self.foothold[leg] is not None else math.inf
+        if abs(err) < 0.3:  # a landing of this plan (not a scuff, a stumble or the episode start)
+            self._land_bias[leg] = min(max(self._land_bias[leg] + self.cfg.land_learn * err, -0.2), 0.2)
+        self.foothold[leg] = None
 
     def _mid_swing(self, s_leg: float) -> bool:
         """Is a leg at gait phase ``s_leg`` between its push-off and its expected touchdown window?"""
@@ -292,13 +356,13 @@ class VirtualHuman:
 
         # Reference joint targets at the phase (angles, velocities, accelerations), adapted to the
         # terrain ahead (prosthenv.adaptation; zero on level ground).
-        mode, alpha, rise = self.context
+        ctx = self.context
         q_ref = both[_I_Q[:NU]] + boost
         lean = ref.torso_lean
-        if mode != "level" or alpha != 0.0:
-            beta = trunk_lean(mode, alpha)
+        if not ctx.level:
+            beta = ctx.lean()
             lean = lean + beta
-            q_ref = q_ref + np.concatenate([offsets(mode, alpha, rise, s + 0.5), offsets(mode, alpha, rise, s)[:nr]])
+            q_ref = q_ref + np.concatenate([ctx.offsets(0, s + 0.5), ctx.offsets(1, s)[:nr]])
             q_ref[[0, 3]] += beta
         qd_ref = both[_I_DQ[:NU]] * s_dot
         qdd_ref = both[_I_D2Q[:NU]] * (s_dot * s_dot)
@@ -327,6 +391,7 @@ class VirtualHuman:
 
         # Sound leg (dofs 3, 4, 5; reference index dof - 3).
         if left_contact:
+            self._landed(0, pts[0, 0])
             for dof in (3, 4, 5):
                 i = dof - 3
                 T.add_dof(dof, qdd_ref[i] + cfg.stance_kp * (q_ref[i] - q[dof]) + cfg.stance_kd * (qd_ref[i] - v[dof]),
@@ -339,15 +404,41 @@ class VirtualHuman:
                           cfg.w_swing)
         # Residual hip (dof 6).
         if pros_contact:
+            self._landed(1, pts[2, 0])
             T.add_dof(6, qdd_ref[3] + cfg.stance_kp * (q_ref[3] - q[6]) + cfg.stance_kd * (qd_ref[3] - v[6]),
                       cfg.w_stance)
         else:
             # Prosthetic toe clearance (only the residual hip and the stance leg can serve it) and the
             # swing thigh in the world frame: alpha = hip - pitch, shifted by foot placement.
-            self._toe_task(T, jac, pts, 3, s + 0.5, self._swing_progress(s), s_dot, cfg.w_pros_toe)
-            alpha_ref = q_ref[3] - lean + fp
+            # Foothold of the prosthetic foot: natural landing at its heel strike (s = 1), moved off
+            # any edge by turning the thigh (landing shift ≈ leg length × thigh angle).
+            u_p = self._swing_progress(s)
+            land = (q[0] + ref.progression(s if s > 0.3 else s + 1.0, 1.0) + self._reach(1) + cfg.thigh_reach * fp
+                    + self._land_bias[1])
+            prev = None if self.foothold[1] is None else self.foothold[1] - land
+            plan = foothold_shift(self.terrain, land, self._foot, cfg.foothold_max, prev)
+            self.foothold[1] = land + plan
+            # On a stairs step the prosthetic foot — lifted by the hip alone — clears all ground up to its
+            # landing from the start of the swing, heel as well as toe.
+            stairs = ctx.steps[1][0].startswith("stairs")
+            ahead = math.inf if stairs else None
+            self._height_task(T, jac, pts, 3, *ref.sound_toe(s + 0.5), u_p, s_dot, cfg.w_pros_toe, land + plan + self._foot,
+                              self._ground_ahead(pts[3, 0], land + plan + self._foot, ahead))
+            g_heel = self._ground_ahead(pts[2, 0], land + plan, ahead)
+            if stairs and g_heel > self._ground_under([pts[2, 0]]) + 0.02:
+                _, hh, _, dhh = ref.sound_heel(s + 0.5)
+                self._height_task(T, jac, pts, 2, hh, dhh, u_p, s_dot, cfg.w_pros_toe, land + plan, g_heel)
+            alpha_ref = q_ref[3] - lean + fp + plan / cfg.thigh_reach * u_p
             b = qdd_ref[3] + cfg.swing_kp * (alpha_ref - (q[6] - q[2])) + cfg.swing_kd * (qd_ref[3] - (v[6] - v[2]))
             T.add_dof(6, b, cfg.w_swing, minus=2)
+            if plan != 0.0 or stairs:
+                # Late swing onto a chosen foothold: the hip steers the prosthetic heel to it, arriving
+                # at rest (swing-leg retraction), so it neither lands short nor slides on.
+                wb = cfg.w_foot * _smoothstep((u_p - 0.5) / 0.3)
+                if wb > 0.0:
+                    J, jdqd = jac[2]
+                    ax = cfg.foot_kp * (land + plan - pts[2, 0]) - cfg.foot_kd * (J[0] @ v) - jdqd[0]
+                    T.add(J[0], ax, wb)
         if self.transtibial:  # the amputee's own knee on the prosthesis side (dof 7, reference index 4),
             # with the sound leg's gains per domain (swing gains in stance too: 4/5 pd episodes fell, measured)
             kp, kd, w = ((cfg.stance_kp, cfg.stance_kd, cfg.w_stance_tt_knee) if pros_contact
@@ -369,7 +460,7 @@ class VirtualHuman:
             # Relative to the ground under the supporting feet, continued along the perceived ground
             # angle to below the hip (on a ramp the hip rises/falls with x through the stance).
             sup = [pts[k, 0] for k in range(4) if active[k]] or [q[0]]
-            z_ref = ref.hip(s)[1] + self._ground_under(sup) + math.tan(alpha) * (q[0] - float(np.mean(sup)))
+            z_ref = ref.hip(s)[1] + self._ground_under(sup) + math.tan(ctx.alpha + ctx.pitch) * (q[0] - float(np.mean(sup)))
             T.add_dof(1, cfg.height_kp * (z_ref - q[1]) - cfg.height_kd * v[1], cfg.w_height)
 
         # Forward COM speed (integrally corrected command): sound-leg push, or residual-hip drive.
@@ -415,6 +506,12 @@ class VirtualHuman:
             tau = np.clip(x[:NU], -self.tau_max, self.tau_max)
         self.last_tau = tau
         return tau
+
+
+def _smoothstep(x: float) -> float:
+    """3x² − 2x³ on [0, 1], clamped."""
+    x = min(max(x, 0.0), 1.0)
+    return x * x * (3.0 - 2.0 * x)
 
 
 class _TaskStack:

@@ -206,6 +206,12 @@ class GaitReference:
         r = self._geo_at(s)
         return float(r[7]), float(r[8])
 
+    def progression(self, s0: float, s1: float) -> float:
+        """Hip progression [m] of the reference walk from phase ``s0`` to phase ``s1 ≥ s0`` (may wrap
+        past 1: whole strides add ``stride_length``)."""
+        n0, n1 = math.floor(s0), math.floor(s1)
+        return self.hip(s1 - n1)[0] - self.hip(s0 - n0)[0] + (n1 - n0) * self.stride_length
+
     def phase_at(self, s0: float, progression: float) -> float:
         """Phase reached after the hip progressed ``progression`` metres from phase ``s0`` (monotone)."""
         x = float(np.interp(s0, self._grid, self._hip_x)) + progression

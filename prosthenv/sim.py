@@ -11,6 +11,7 @@ physics steps (the first one completes ``mj_step2``).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import mujoco
@@ -110,24 +111,28 @@ class WalkerSim:
         into the height field (visual, and the ground for every non-foot geom) and the foot tiles."""
         self.set_terrain(terrain.heights)
         self.terrain = terrain
+        self._tile_pairs = [(int(g), int(b)) for g, b in zip(self.contact_geoms, self._tile_mocap)]
+        self.data.mocap_pos[self._tile_mocap, 1] = 0.0
+        self.data.mocap_quat[self._tile_mocap, 1] = 0.0
+        self.data.mocap_quat[self._tile_mocap, 3] = 0.0
 
     def update_tiles(self) -> None:
         """Put each foot point's tile under it: top face = the terrain's tangent plane at the point's x
-        (slope from ±CONTACT_RADIUS; inside a stair riser it is the riser's slope)."""
+        (slope from ±CONTACT_RADIUS; inside a stair riser it is the riser's slope). Done once per
+        control step (:meth:`begin_step`): within a control period a foot on the ground moves millimetres."""
         from prosthenv.model.mujoco_model import TILE_HALF_THICKNESS
 
         t, d = self.terrain, self.data
-        x = d.geom_xpos[self.contact_geoms, 0]
-        xs = np.concatenate([x, x - CONTACT_RADIUS, x + CONTACT_RADIUS])
-        h = t.height(xs)
-        z = h[:4]
-        theta = np.arctan((h[8:] - h[4:8]) / (2 * CONTACT_RADIUS))
-        c, s = np.cos(theta), np.sin(theta)
-        # Tile x-axis along (cos θ, 0, sin θ): rotation about +y by −θ; centre half a thickness below.
-        d.mocap_pos[self._tile_mocap] = np.stack([x + s * TILE_HALF_THICKNESS, np.zeros(4),
-                                                  z - c * TILE_HALF_THICKNESS], axis=1)
-        d.mocap_quat[self._tile_mocap] = np.stack([np.cos(-theta / 2), np.zeros(4), np.sin(-theta / 2),
-                                                   np.zeros(4)], axis=1)
+        r, T = CONTACT_RADIUS, TILE_HALF_THICKNESS
+        pos, quat = d.mocap_pos, d.mocap_quat
+        for k, (g, b) in enumerate(self._tile_pairs):
+            x = float(d.geom_xpos[g, 0])
+            theta = math.atan((t.height_at(x + r) - t.height_at(x - r)) / (2 * r))
+            # Tile x-axis along (cos θ, 0, sin θ): rotation about +y by −θ; centre half a thickness below.
+            pos[b, 0] = x + math.sin(theta) * T
+            pos[b, 2] = t.height_at(x) - math.cos(theta) * T
+            quat[b, 0] = math.cos(-theta / 2)
+            quat[b, 2] = math.sin(-theta / 2)
 
     def set_surface(self, friction: float, timeconst: float, dampratio: float) -> None:
         """Ground contact properties: sliding friction and MuJoCo soft-contact (time constant, damping ratio)."""
@@ -162,8 +167,6 @@ class WalkerSim:
         for _ in range(n_substeps - 1):
             if substep_hook is not None:
                 substep_hook()
-            if self.terrain is not None:
-                self.update_tiles()
             mujoco.mj_step(self.model, d)
 
     # -- quantities (valid after begin_step / mj_forward) --------------------------------------

@@ -150,6 +150,23 @@ class Terrain:
     heights: np.ndarray
     modes: np.ndarray
     rises: np.ndarray  # stair riser height [m] where the mode is a stairs mode, else 0
+    treads: np.ndarray | None = None  # stair tread depth [m] where the mode is a stairs mode, else 0
+
+    def __post_init__(self) -> None:
+        self._idx = np.arange(len(self.heights), dtype=float)  # sample indices (np.interp's grid)
+        self._h = self.heights.tolist()  # for the scalar fast path
+
+    def height_at(self, x: float) -> float:
+        """:meth:`height` of one point without numpy's per-call overhead (the same arithmetic as
+        ``np.interp``: ``(h[j+1] − h[j]) · (i − j) + h[j]``, clamped at the ends)."""
+        h = self._h
+        i = (x - self.x0) / self.dx
+        if not i > 0.0:  # also NaN
+            return h[0] if i <= 0.0 else float("nan")
+        j = int(i)
+        if j >= len(h) - 1:
+            return h[-1]
+        return (h[j + 1] - h[j]) * (i - j) + h[j]
 
     @property
     def flat(self) -> bool:
@@ -164,14 +181,13 @@ class Terrain:
         if self.flat:
             return 0.0 * np.asarray(x) if np.ndim(x) else 0.0
         i = (np.asarray(x) - self.x0) / self.dx
-        return np.interp(i, np.arange(len(self.heights)), self.heights) if np.ndim(x) else float(
-            np.interp(i, np.arange(len(self.heights)), self.heights))
+        return np.interp(i, self._idx, self.heights) if np.ndim(x) else float(np.interp(i, self._idx, self.heights))
 
     def slope(self, x: float, window: float = 0.3) -> float:
         """Mean ground slope (rise/run) over ``[x − window/2, x + window/2]``."""
         if self.flat:
             return 0.0
-        return (self.height(x + window / 2) - self.height(x - window / 2)) / window
+        return (self.height_at(x + window / 2) - self.height_at(x - window / 2)) / window
 
     def mode(self, x: float) -> str:
         """Terrain mode of the ground ``MODE_LOOKAHEAD_M`` ahead of ``x``."""
@@ -180,12 +196,40 @@ class Terrain:
         i = int(round((x + MODE_LOOKAHEAD_M - self.x0) / self.dx))
         return MODES[int(self.modes[min(max(i, 0), len(self.modes) - 1)])]
 
-    def rise(self, x: float) -> float:
-        """Riser height of the stairs ``MODE_LOOKAHEAD_M`` ahead of ``x`` (0 off stairs)."""
+    def pitch(self, x: float) -> float:
+        """Stair pitch angle [rad] (+ up, − down; atan(rise/tread)) of the stairs ``MODE_LOOKAHEAD_M``
+        ahead of ``x``; 0 off stairs — the incline of the line through the stair nosings."""
+        if self.flat or self.treads is None:
+            return 0.0
+        i = min(max(int(round((x + MODE_LOOKAHEAD_M - self.x0) / self.dx)), 0), len(self.rises) - 1)
+        if self.treads[i] <= 0.0:
+            return 0.0
+        sign = -1.0 if MODES[int(self.modes[i])] == "stairs_down" else 1.0
+        return sign * math.atan(self.rises[i] / self.treads[i])
+
+    def step_mode(self, x_from: float, x_to: float) -> tuple[str, float]:
+        """``(mode, rise)`` of a step from ``x_from`` to ``x_to``: the stairs mode and riser height of
+        the first stairs sample in between (a step across a riser), else the mode at ``x_to``."""
+        if self.flat:
+            return "level", 0.0
+        n = len(self.modes) - 1
+        i0 = min(max(int(np.floor((min(x_from, x_to) - self.x0) / self.dx)), 0), n)
+        i1 = min(max(int(np.ceil((max(x_from, x_to) - self.x0) / self.dx)), 0), n)
+        seg = self.modes[i0:i1 + 1]
+        stairs = np.flatnonzero(seg >= MODES.index("stairs_up"))
+        if len(stairs):
+            k = i0 + int(stairs[0])
+            return MODES[int(self.modes[k])], float(self.rises[k])
+        return MODES[int(self.modes[i1])], 0.0
+
+    def max_step(self, x_lo: float, x_hi: float) -> float:
+        """Largest height step [m] between neighbouring samples in ``[x_lo, x_hi]`` (0 without edges)."""
         if self.flat:
             return 0.0
-        i = int(round((x + MODE_LOOKAHEAD_M - self.x0) / self.dx))
-        return float(self.rises[min(max(i, 0), len(self.rises) - 1)])
+        n = len(self.heights) - 1
+        i0 = min(max(int(np.floor((x_lo - self.x0) / self.dx)), 0), n)
+        i1 = min(max(int(np.ceil((x_hi - self.x0) / self.dx)), 0), n)
+        return float(np.max(np.abs(np.diff(self.heights[i0:i1 + 1])))) if i1 > i0 else 0.0
 
     def ground_max(self, x_lo: float, x_hi: float) -> float:
         """Highest ground between ``x_lo`` and ``x_hi`` (what a swing foot must clear)."""
@@ -208,9 +252,10 @@ class _Profile:
         self.h: list[np.ndarray] = []
         self.m: list[np.ndarray] = []
         self.r: list[np.ndarray] = []
+        self.t: list[np.ndarray] = []
         self.z = 0.0
 
-    def add(self, length: float, f, mode: str, rise: float = 0.0) -> None:
+    def add(self, length: float, f, mode: str, rise: float = 0.0, tread: float = 0.0) -> None:
         """Append ``length`` metres with height ``z + f(u)``, u ∈ (0, length] (f(0) = 0 expected)."""
         n = max(int(round(length / self.dx)), 1)
         u = np.arange(1, n + 1) * self.dx
@@ -218,6 +263,7 @@ class _Profile:
         self.h.append(h)
         self.m.append(np.full(n, MODES.index(mode)))
         self.r.append(np.full(n, rise))
+        self.t.append(np.full(n, tread))
         self.z = float(h[-1])
 
     def level(self, length: float) -> None:
@@ -232,7 +278,8 @@ class _Profile:
         sign = 1.0 if direction == "up" else -1.0
         mode = "stairs_up" if direction == "up" else "stairs_down"
         # The edge of step k sits at k·tread; heights jump by one sample (a 2 cm-wide riser).
-        self.add(steps * tread, lambda u: sign * rise * np.minimum(np.floor(u / tread + 1e-9) + 1, steps), mode, rise)
+        self.add(steps * tread, lambda u: sign * rise * np.minimum(np.floor(u / tread + 1e-9) + 1, steps), mode, rise,
+                 tread)
 
     def rough(self, length: float, amp: float, wavelength: float, profile: str, components: int,
               rng: np.random.Generator) -> None:
@@ -251,8 +298,8 @@ class _Profile:
         ramp = lambda u: np.clip(np.minimum(u, length - u) / (0.25 * wavelength), 0, 1)  # noqa: E731
         self.add(length, lambda u: f(u) * ramp(u), "level")
 
-    def arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        return np.concatenate(self.h), np.concatenate(self.m), np.concatenate(self.r)
+    def arrays(self) -> tuple[np.ndarray, ...]:
+        return np.concatenate(self.h), np.concatenate(self.m), np.concatenate(self.r), np.concatenate(self.t)
 
 
 def height_bound(params: dict[str, Any], length: float) -> float:
@@ -283,6 +330,7 @@ def make_terrain(params: dict[str, Any], length: float, rng: np.random.Generator
     P.h.append(np.zeros(1))
     P.m.append(np.zeros(1, dtype=int))
     P.r.append(np.zeros(1))
+    P.t.append(np.zeros(1))
     P.level(params["start_m"] - x0)
     remaining = lambda: length - (P.dx * sum(len(h) for h in P.h))  # noqa: E731
     if kind == "slope":
@@ -310,9 +358,9 @@ def make_terrain(params: dict[str, Any], length: float, rng: np.random.Generator
             P.level(1.0)
         if remaining() > 0:
             P.level(remaining())
-    h, m, r = P.arrays()
+    h, m, r, t = P.arrays()
     n = int(round(length / dx)) + 1
     if len(h) < n:
         pad = n - len(h)
-        h, m, r = (np.concatenate([a, np.full(pad, a[-1])]) for a in (h, m, r))
-    return Terrain(params, x0, dx, h[:n], m[:n], r[:n])
+        h, m, r, t = (np.concatenate([a, np.full(pad, a[-1])]) for a in (h, m, r, t))
+    return Terrain(params, x0, dx, h[:n], m[:n], r[:n], t[:n])

@@ -110,3 +110,39 @@ def test_controller_model_mismatch_is_explicit():
     assert u.controller_subject.mass == 66.0 and u.subject.mass == 91.0
     pol = make_policy("idclfqp-sensor", env)
     assert pol.bw == pytest.approx(66.0 * 9.81, rel=1e-3)
+
+
+def test_foothold_planner_keeps_the_foot_off_edges():
+    """A landing across a stair riser is moved onto one tread; smooth ground and ramps are left alone."""
+    from prosthenv.footholds import foothold_error, foothold_shift
+
+    rng = np.random.default_rng(0)
+    stairs = make_terrain(parse_terrain({"type": "stairs", "rise_m": 0.15, "direction": "up"}), 30.0, rng)
+    foot = 0.18
+    natural = 3.0 - 0.08  # heel 8 cm before the first riser (at x = 3 m): the toe would be on the tread
+    shift = foothold_shift(stairs, natural, foot, 0.2)
+    assert shift != 0.0
+    assert foothold_error(stairs, np.array([natural + shift]), foot, 0.06, 0.10)[0] < 0.03
+    assert foothold_error(stairs, np.array([natural]), foot, 0.06, 0.10)[0] > 0.1
+    for spec in ({"type": "rough", "amplitude_m": 0.02}, {"type": "slope", "angle_deg": 8}, "flat"):
+        t = make_terrain(parse_terrain(spec), 30.0, np.random.default_rng(1))
+        assert all(foothold_shift(t, x, foot, 0.2) == 0.0 for x in np.linspace(3.0, 12.0, 31))
+
+
+def test_each_leg_knows_the_step_it_is_making():
+    """A step across a riser is a stairs step; the prosthesis reference follows its own step (info["mode"])."""
+    t = make_terrain(parse_terrain({"type": "stairs", "rise_m": 0.15, "direction": "down"}), 30.0,
+                     np.random.default_rng(0))
+    assert t.step_mode(2.0, 3.3) == ("stairs_down", 0.15)
+    assert t.step_mode(1.0, 2.5) == ("level", 0.0)
+    env = gym.make("prosthenv/TransfemoralWalk-v0", terrain={"type": "stairs", "rise_m": 0.15, "direction": "up"},
+                   obs_mode="intent", max_strides=4)
+    pol = make_policy("pd-mode", env)
+    obs, info = env.reset(seed=0)
+    modes = {info["mode"]}
+    while True:
+        obs, _, term, trunc, info = env.step(pol.predict(obs)[0])
+        modes.add(info["mode"])
+        if term or trunc:
+            break
+    assert modes == {"level", "stairs_up"}  # the prosthesis stepped onto the stairs

@@ -31,10 +31,15 @@ FULL_EXTRA_FIELDS = (
 human's phase and its most recent joint torques (held until it re-plans at ``human_hz``; for oracles)."""
 
 INTENT_FIELDS = ("mode_level", "mode_ramp_up", "mode_ramp_down", "mode_stairs_up", "mode_stairs_down",
-                 "ground_angle", "stair_rise")
-"""Appended in ``obs_mode="intent"``: the terrain mode one-hot (:data:`prosthenv.terrain.MODES` order),
-the ground angle ahead [rad, + uphill; low-passed, τ = 0.3 s] and the stair riser height [m] — what an
-intent-recognition front end would report (here: exact)."""
+                 "ground_angle", "stair_rise",
+                 "sound_mode_level", "sound_mode_ramp_up", "sound_mode_ramp_down", "sound_mode_stairs_up",
+                 "sound_mode_stairs_down", "sound_stair_rise")
+"""Appended in ``obs_mode="intent"``: the terrain mode one-hot (:data:`prosthenv.terrain.MODES` order)
+of the prosthesis's current step (the ground from its take-off to its next landing, re-read at every
+prosthesis toe-off), the ramp ground angle ahead [rad, + uphill; low-passed, τ = 0.3 s], the stair
+riser height of the step [m], and the same mode one-hot and rise of the sound leg's current step —
+what an intent-recognition front end would report (here: exact). The terrain-appropriate reference
+is :func:`prosthenv.adaptation.leg_offsets` of these."""
 
 SEA_FIELDS = ("motor_angle", "motor_velocity")
 """Appended in ``obs_mode="sea"`` (``TranstibialWalk-v0`` with ``sea=True``): the series-elastic

@@ -92,7 +92,7 @@ import gymnasium as gym
 import mujoco
 import numpy as np
 
-from prosthenv.adaptation import offsets, velocity_offsets
+from prosthenv.adaptation import TerrainContext
 from prosthenv.disturbance import OBSTACLE_MAX_M, parse_disturbance
 from prosthenv.envs.observation import OBS_MODES, index
 from prosthenv.human import HumanConfig, VirtualHuman
@@ -109,7 +109,15 @@ DEFAULT_REWARD_WEIGHTS = {"track": 1.0, "alive": 1.0, "effort": 0.1, "speed": 0.
 START_PHASE = 0.8  # start in prosthesis mid-swing, sound foot flat in mid-stance
 TRACK_SIGMA = 0.1
 ALPHA_TAU = 0.3  # s, low-pass of the ground angle the human (and intent recognition) perceives
+ANGLE_SNAP = 1e-4  # rad: a low-passed angle this close to its target is set to it (0 again off the ramp)
+MIN_STANCE_S = 0.15  # s on the ground before a foot's lift-off counts as a toe-off (a new step)
 TERRAIN_DX = 0.04  # m, terrain height-field resolution
+
+
+def _low_pass(y: float, target: float, a: float) -> float:
+    """One first-order low-pass step with gain ``a``, snapped to the target within ``ANGLE_SNAP``."""
+    y += a * (target - y)
+    return target if abs(target - y) < ANGLE_SNAP else y
 
 
 class TransfemoralWalkEnv(gym.Env):
@@ -248,7 +256,14 @@ class TransfemoralWalkEnv(gym.Env):
         else:
             self.terrain = make_terrain(self.terrain_params, 0.0, rng)
         self.human.terrain = self.terrain
-        self._alpha = 0.0
+        self._alpha = self._pitch = 0.0
+        self.context = self.human.context = TerrainContext()
+        self.mode = "level"
+        self._down_time = [0.0, 0.0]
+        self._takeoff: list[float | None] = [None, None]  # toe x at each foot's last toe-off
+        self._step_key: list[tuple | None] = [None, None]  # (take-off, landing) the step mode was read for
+        g = self.sim.body_model.geometry
+        self._foot = float(g["toe_x"] - g["heel_x"])
         ref = self.reference
         q, qd = reference_state(self.sim, ref, START_PHASE, rng=self.np_random, noise=self.init_noise)
         s_start = ref.toe_off if START_PHASE >= ref.toe_off else 0.0
@@ -353,18 +368,38 @@ class TransfemoralWalkEnv(gym.Env):
         self._p_down = down
 
     def _update_context(self) -> None:
-        """Terrain mode, perceived ground angle (low-passed) and stair rise ahead of the hip — what the
-        human sees (it adapts its gait) and what the terrain-appropriate reference is built from."""
+        """The terrain context (:class:`prosthenv.adaptation.TerrainContext`) — what the human sees (it
+        adapts its gait) and what the terrain-appropriate reference is built from: each leg's step
+        (the ground from the toe at its take-off to the toe at the landing the person plans, read
+        through the swing and kept through the following stance), the ramp
+        ground angle and the stair pitch ahead of the hip (both low-passed)."""
         t = self.terrain
         if t.flat:
-            self.mode, self._rise = "level", 0.0
             return
         x = float(self.sim.qpos[0]) if np.isfinite(self.sim.qpos[0]) else 0.0
-        self.mode = t.mode(x)
-        target = math.atan(t.slope(x + 0.3, 1.0)) if self.mode in ("ramp_up", "ramp_down") else 0.0
-        self._alpha += min(self.dt / ALPHA_TAU, 1.0) * (target - self._alpha)
-        self._rise = t.rise(x)
-        self.human.context = (self.mode, self._alpha, self._rise)
+        a = min(self.dt / ALPHA_TAU, 1.0)
+        target = math.atan(t.slope(x + 0.3, 1.0)) if t.mode(x) in ("ramp_up", "ramp_down") else 0.0
+        self._alpha = _low_pass(self._alpha, target, a)
+        self._pitch = _low_pass(self._pitch, t.pitch(x), a)
+        steps = list(self.context.steps)
+        active = self._contacts.active
+        for k in (0, 1):  # sound, prosthesis
+            if active[2 * k] or active[2 * k + 1]:
+                self._down_time[k] += self.dt
+                continue
+            if self._down_time[k] >= MIN_STANCE_S:  # a toe-off (not the end of a scuff)
+                self._takeoff[k] = float(self.sim.data.geom_xpos[self.sim.contact_geoms[2 * k + 1], 0])
+            self._down_time[k] = 0.0
+            land = self.human.foothold[k]  # where the person will put this foot (heel x), None = not planned
+            if land is not None and self._takeoff[k] is not None:
+                key = (self._takeoff[k], round(land, 2))
+                if key != self._step_key[k]:
+                    self._step_key[k] = key
+                    steps[k] = t.step_mode(self._takeoff[k], key[1] + self._foot)
+        c = self.context
+        if (steps[0], steps[1]) != c.steps or self._alpha != c.alpha or self._pitch != c.pitch:
+            self.context = self.human.context = TerrainContext((steps[0], steps[1]), self._alpha, self._pitch)
+            self.mode = steps[1][0]
 
     def _measure(self) -> None:
         """The 13 sensor channels, true and as measured (:mod:`prosthenv.sensors`)."""
@@ -385,8 +420,9 @@ class TransfemoralWalkEnv(gym.Env):
         # The observation carries the *level* reference (a device without intent recognition); the
         # RMSE target is the terrain-appropriate one (level + adaptation offsets, prosthenv.adaptation).
         self._desired = r[1:3].copy()
-        if self.mode != "level" or self._alpha != 0.0:
-            self._desired += offsets(self.mode, self._alpha, self._rise, s)[1:]
+        ctx = self.context
+        if not ctx.level:
+            self._desired += ctx.offsets(1, s)[1:]
         obs = np.empty(self.observation_space.shape[0], dtype=np.float32)
         obs[:N_SENSOR] = self._sensed
         obs[N_SENSOR:N_SENSOR + 6] = (s, float(ph.domain == STANCE), r[1], r[2], r[4] * s_dot, r[5] * s_dot)
@@ -394,7 +430,8 @@ class TransfemoralWalkEnv(gym.Env):
             obs[19:] = np.concatenate([q[1:], v, self._contacts.active.astype(float), [self.human.phase % 1.0],
                                        self._tau_h])
         elif self.obs_mode == "intent":
-            obs[19:] = [float(self.mode == m) for m in MODES] + [self._alpha, self._rise]
+            (pm, pr), (sm, sr) = ctx.steps[1], ctx.steps[0]
+            obs[19:] = [float(pm == m) for m in MODES] + [ctx.alpha, pr] + [float(sm == m) for m in MODES] + [sr]
         return obs
 
     def _info(self, fall: bool, terms: dict[str, float]) -> dict[str, Any]:
