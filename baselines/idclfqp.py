@@ -65,11 +65,12 @@ VARIANTS = ("nosensor", "forceest", "sensor", "ess")
 #: ``scripts/idclfqp_sweep.py`` (S1 seeds 0–2 × 20 strides, knee / ankle RMSE): ``sensor`` 0.03 → 0.046 /
 #: 0.084, 0.02 → 0.031 / 0.060, 0.015 → 0.023 / 0.054, 0.01 → 0.0135 / 0.041, and 0.007 / 0.005 fell within
 #: 1–8 strides (K_d·dt = 2·dt/ε > 1 at the 200 Hz control rate): 0.01 is the smallest stable value, and
-#: the full-order oracle (which uses the ``sensor`` config) also walks better with it. Without force
-#: sensing the controller cannot hold that stiffness — ε = 0.01 made ``nosensor`` fall on 5/5 S1 seeds
-#: (0/5 at 0.03) and ``forceest`` on 5/5 S2 seeds (1/5 at 0.03) — so they keep 0.03 (≈ `pd`'s swing-knee
-#: bandwidth, the value all variants had before the sweep).
-DEFAULT_EPS = {"nosensor": 0.03, "forceest": 0.03, "sensor": 0.01, "ess": 0.01}
+#: the full-order oracle (which uses the ``sensor`` config) also walks better with it. The other variants
+#: were then swept for falls over seeds 0–4 × 100 strides on S1 and S2 (results/STATUS.md):
+#: ``ess`` 0.01 fell on 1/5 S1 seeds, 0.012 on none (S1 and S2; 0.015: 4/5, 0.02: 5/5 on S1 — the walker
+#: is chaotic there); ``nosensor`` 0.03 fell on 4/5 S2 seeds, 0.02 on none (S1 and S2; 0.01: 5/5 on S1,
+#: 0.04 / 0.05: 5/5 on S2); ``forceest`` falls on S1 at every ε tried (0.02–0.05) and keeps 0.03.
+DEFAULT_EPS = {"nosensor": 0.02, "forceest": 0.03, "sensor": 0.01, "ess": 0.012}
 NQ, NU, NL = 5, 2, 3
 NY = NQ + NU + NL + 1  # + ζ
 
