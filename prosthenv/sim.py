@@ -125,12 +125,13 @@ class WalkerSim:
         t, d = self.terrain, self.data
         r, T = CONTACT_RADIUS, TILE_HALF_THICKNESS
         pos, quat = d.mocap_pos, d.mocap_quat
-        for k, (g, b) in enumerate(self._tile_pairs):
+        for g, b in self._tile_pairs:
             x = float(d.geom_xpos[g, 0])
+            h = t.height_at(x)
             theta = math.atan((t.height_at(x + r) - t.height_at(x - r)) / (2 * r))
             # Tile x-axis along (cos θ, 0, sin θ): rotation about +y by −θ; centre half a thickness below.
             pos[b, 0] = x + math.sin(theta) * T
-            pos[b, 2] = t.height_at(x) - math.cos(theta) * T
+            pos[b, 2] = h - math.cos(theta) * T
             quat[b, 0] = math.cos(-theta / 2)
             quat[b, 2] = math.sin(-theta / 2)
 

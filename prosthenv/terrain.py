@@ -155,6 +155,16 @@ class Terrain:
     def __post_init__(self) -> None:
         self._idx = np.arange(len(self.heights), dtype=float)  # sample indices (np.interp's grid)
         self._h = self.heights.tolist()  # for the scalar fast path
+        # Per-sample mode names and stair pitch [rad] (+ up, − down), looked up per control step.
+        self._modes = [MODES[int(m)] for m in self.modes]
+        t = self.treads if self.treads is not None else np.zeros(len(self.modes))
+        self._pitch = [(-1.0 if m == "stairs_down" else 1.0) * math.atan(r / tr) if tr > 0.0 else 0.0
+                       for m, r, tr in zip(self._modes, self.rises.tolist(), t.tolist())]
+
+    def _ahead(self, x: float) -> int:
+        """Sample index ``MODE_LOOKAHEAD_M`` ahead of ``x`` (clamped)."""
+        i = int(round((x + MODE_LOOKAHEAD_M - self.x0) / self.dx))
+        return min(max(i, 0), len(self.modes) - 1)
 
     def height_at(self, x: float) -> float:
         """:meth:`height` of one point without numpy's per-call overhead (the same arithmetic as
@@ -193,19 +203,14 @@ class Terrain:
         """Terrain mode of the ground ``MODE_LOOKAHEAD_M`` ahead of ``x``."""
         if self.flat:
             return "level"
-        i = int(round((x + MODE_LOOKAHEAD_M - self.x0) / self.dx))
-        return MODES[int(self.modes[min(max(i, 0), len(self.modes) - 1)])]
+        return self._modes[self._ahead(x)]
 
     def pitch(self, x: float) -> float:
         """Stair pitch angle [rad] (+ up, − down; atan(rise/tread)) of the stairs ``MODE_LOOKAHEAD_M``
         ahead of ``x``; 0 off stairs — the incline of the line through the stair nosings."""
-        if self.flat or self.treads is None:
+        if self.flat:
             return 0.0
-        i = min(max(int(round((x + MODE_LOOKAHEAD_M - self.x0) / self.dx)), 0), len(self.rises) - 1)
-        if self.treads[i] <= 0.0:
-            return 0.0
-        sign = -1.0 if MODES[int(self.modes[i])] == "stairs_down" else 1.0
-        return sign * math.atan(self.rises[i] / self.treads[i])
+        return self._pitch[self._ahead(x)]
 
     def step_mode(self, x_from: float, x_to: float) -> tuple[str, float]:
         """``(mode, rise)`` of a step from ``x_from`` to ``x_to``: the stairs mode and riser height of

@@ -326,7 +326,7 @@ class TransfemoralWalkEnv(gym.Env):
         self.phase.update(float(sim.qpos[0]), self._sensed[11], self._sensed[12])
 
         q = sim.qpos
-        ground = self.terrain.height(float(q[0])) if np.isfinite(q[0]) else 0.0
+        ground = self.terrain.height_at(float(q[0])) if np.isfinite(q[0]) else 0.0
         fall = bool(not np.all(np.isfinite(q)) or q[1] - ground < self._fall_height or abs(q[2]) > 0.7
                     or self._contacts.other)
         obs = self._observation()
