@@ -11,8 +11,9 @@ the walker 25–40 % above the target speed and into falls (measured, see result
 No gravity compensation or feedforward (the thesis's PD is "traditional").
 
 ``pd-mode``: the same PD tracking the *terrain-appropriate* reference — the level reference from the
-observation plus the adaptation offsets of :mod:`prosthenv.adaptation` for the terrain mode, ground
-angle and stair rise that an intent-recognition front end reports (``obs_mode="intent"``).
+observation plus the adaptation offsets of :mod:`prosthenv.adaptation` (``leg_offsets``) for the
+prosthesis's and the sound leg's current steps and the ramp ground angle that an intent-recognition
+front end reports (``obs_mode="intent"``).
 """
 
 from __future__ import annotations

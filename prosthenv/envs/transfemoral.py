@@ -67,14 +67,16 @@ human motor control is slower than a device's control loop; must divide ``contro
 (drawn at every reset, :data:`prosthenv.params.RANDOM_SUBJECT_RANGES`), ``controller_subject``
 (the subject the device's model-based controllers are built for — model mismatch; default: the
 simulated one), ``sensors`` ("ideal" | "realistic" | dict, :mod:`prosthenv.sensors`),
-``obs_mode="intent"`` (appends the terrain mode one-hot, ground angle and stair rise),
+``obs_mode="intent"`` (appends the terrain mode one-hot and stair rise of the prosthesis's current step,
+the ramp ground angle, and the sound leg's step mode and rise — :data:`prosthenv.envs.observation.INTENT_FIELDS`),
 ``disturbance`` (dict, :mod:`prosthenv.disturbance`: pushes on the torso at every prosthesis toe-off
 and an obstacle appearing at every prosthesis heel strike — Azimi et al. 2019's protocol; or
 horizontal pushes at random times, a seeded domain randomisation for training agents).
 
 Terrain: the observation's reference fields stay the *level* reference (a device without intent
 recognition); ``info["desired"]`` — the RMSE target — is the terrain-appropriate reference
-(:mod:`prosthenv.adaptation`), and ``info`` carries ``mode``, ``ground_angle``, ``terrain`` (id and
+(:mod:`prosthenv.adaptation`), and ``info`` carries ``mode`` (the terrain mode of the prosthesis's current step:
+from its take-off to the landing the person plans), ``ground_angle``, ``terrain`` (id and
 parameters), ``surface``, ``subject`` and ``disturbance`` (the last four in the reset info). Draw order at reset (all from ``np_random``): subject,
 terrain, initial state, sensor biases.
 
