@@ -24,7 +24,15 @@ Tasks (``A_i q̈ ≈ b_i``), all with PD feedback on the reference gait:
     path relative to the hip (shifted by ``k_x (v_com − v_target)``, Raibert-style) and its heel and
     toe heights relative to the *ground* plus a clearance margin; the prosthetic toe gets a
     clearance task that only the residual hip and the stance leg can serve;
-  * hip height along the reference walk while a foot supports;
+  * footholds (:mod:`prosthenv.footholds`): each swing's natural landing — predicted from the reference
+    walk's hip progression, the landing pose's forward kinematics and a learned bias — is moved off
+    any stair edge or kerb; the sound heel is steered to the chosen foothold in late swing, and on
+    stairs the residual hip steers the prosthetic heel to its foothold and lifts heel and toe over
+    every nosing up to the landing;
+  * every leg's reference is adapted to the step it is making (:class:`prosthenv.adaptation.TerrainContext`,
+    set by the env: the ground from the foot's take-off to its planned landing) and to the ramp angle;
+  * hip height along the reference walk while a foot supports (above the ground under the supporting
+    feet, continued along the ramp angle / stair pitch);
   * forward COM speed at the target plus an integral correction of the stride-averaged speed error
     (a person keeps their mean speed): pushed by the sound leg, and more weakly by the residual hip
     while only the prosthesis supports.
@@ -266,6 +274,42 @@ class VirtualHuman:
         T.add(J[1], az, cfg.w_foot)
         self._toe_task(T, jac, pts, 1, s, u, s_dot, cfg.w_foot, land + self._foot)
 
+    def _prosthesis_swing_tasks(self, T: "_TaskStack", jac, pts: np.ndarray, s: float, s_dot: float,
+                                alpha_ref: float, dalpha_ref: float, ddalpha_ref: float, fp: float) -> None:
+        """Prosthesis-side swing — only the residual hip (and the stance leg) can serve these: the swing
+        thigh's world angle ``alpha = hip − pitch`` (SIMBICON; ``alpha_ref`` includes the foot-placement
+        shift ``fp``), the prosthetic toe's clearance, and the foothold of the prosthetic foot — its
+        natural landing at its heel strike (s = 1) moved off any edge by turning the thigh
+        (``thigh_reach`` m per rad) and, on stairs, steered to in late swing."""
+        cfg, ref, q, v = self.cfg, self.ref, self.sim.qpos, self.sim.qvel
+        u_p = self._swing_progress(s)
+        land = (q[0] + ref.progression(s if s > 0.3 else s + 1.0, 1.0) + self._reach(1) + cfg.thigh_reach * fp
+                + self._land_bias[1])
+        prev = None if self.foothold[1] is None else self.foothold[1] - land
+        plan = foothold_shift(self.terrain, land, self._foot, cfg.foothold_max, prev)
+        self.foothold[1] = land + plan
+        # On a stairs step the prosthetic foot — lifted by the hip alone — clears all ground up to its
+        # landing from the start of the swing, heel as well as toe.
+        stairs = self.context.steps[1][0].startswith("stairs")
+        ahead = math.inf if stairs else None
+        self._height_task(T, jac, pts, 3, *ref.sound_toe(s + 0.5), u_p, s_dot, cfg.w_pros_toe, land + plan + self._foot,
+                          self._ground_ahead(pts[3, 0], land + plan + self._foot, ahead))
+        g_heel = self._ground_ahead(pts[2, 0], land + plan, ahead)
+        if stairs and g_heel > self._ground_under([pts[2, 0]]) + 0.02:
+            _, hh, _, dhh = ref.sound_heel(s + 0.5)
+            self._height_task(T, jac, pts, 2, hh, dhh, u_p, s_dot, cfg.w_pros_toe, land + plan, g_heel)
+        alpha_ref = alpha_ref + plan / cfg.thigh_reach * u_p
+        b = ddalpha_ref + cfg.swing_kp * (alpha_ref - (q[6] - q[2])) + cfg.swing_kd * (dalpha_ref - (v[6] - v[2]))
+        T.add_dof(6, b, cfg.w_swing, minus=2)
+        if plan != 0.0 or stairs:
+            # Late swing onto a chosen foothold: the hip steers the prosthetic heel to it, arriving at
+            # rest (swing-leg retraction), so it neither lands short nor slides on.
+            wb = cfg.w_foot * _smoothstep((u_p - 0.5) / 0.3)
+            if wb > 0.0:
+                J, jdqd = jac[2]
+                ax = cfg.foot_kp * (land + plan - pts[2, 0]) - cfg.foot_kd * (J[0] @ v) - jdqd[0]
+                T.add(J[0], ax, wb)
+
     def _toe_task(self, T: "_TaskStack", jac, pts: np.ndarray, k: int, s_leg_ref: float, u: float, s_dot: float,
                   w: float, land: float) -> None:
         """Toe of contact point ``k`` (landing at ``land``) follows the reference toe height above the
@@ -408,37 +452,7 @@ class VirtualHuman:
             T.add_dof(6, qdd_ref[3] + cfg.stance_kp * (q_ref[3] - q[6]) + cfg.stance_kd * (qd_ref[3] - v[6]),
                       cfg.w_stance)
         else:
-            # Prosthetic toe clearance (only the residual hip and the stance leg can serve it) and the
-            # swing thigh in the world frame: alpha = hip - pitch, shifted by foot placement.
-            # Foothold of the prosthetic foot: natural landing at its heel strike (s = 1), moved off
-            # any edge by turning the thigh (landing shift ≈ leg length × thigh angle).
-            u_p = self._swing_progress(s)
-            land = (q[0] + ref.progression(s if s > 0.3 else s + 1.0, 1.0) + self._reach(1) + cfg.thigh_reach * fp
-                    + self._land_bias[1])
-            prev = None if self.foothold[1] is None else self.foothold[1] - land
-            plan = foothold_shift(self.terrain, land, self._foot, cfg.foothold_max, prev)
-            self.foothold[1] = land + plan
-            # On a stairs step the prosthetic foot — lifted by the hip alone — clears all ground up to its
-            # landing from the start of the swing, heel as well as toe.
-            stairs = ctx.steps[1][0].startswith("stairs")
-            ahead = math.inf if stairs else None
-            self._height_task(T, jac, pts, 3, *ref.sound_toe(s + 0.5), u_p, s_dot, cfg.w_pros_toe, land + plan + self._foot,
-                              self._ground_ahead(pts[3, 0], land + plan + self._foot, ahead))
-            g_heel = self._ground_ahead(pts[2, 0], land + plan, ahead)
-            if stairs and g_heel > self._ground_under([pts[2, 0]]) + 0.02:
-                _, hh, _, dhh = ref.sound_heel(s + 0.5)
-                self._height_task(T, jac, pts, 2, hh, dhh, u_p, s_dot, cfg.w_pros_toe, land + plan, g_heel)
-            alpha_ref = q_ref[3] - lean + fp + plan / cfg.thigh_reach * u_p
-            b = qdd_ref[3] + cfg.swing_kp * (alpha_ref - (q[6] - q[2])) + cfg.swing_kd * (qd_ref[3] - (v[6] - v[2]))
-            T.add_dof(6, b, cfg.w_swing, minus=2)
-            if plan != 0.0 or stairs:
-                # Late swing onto a chosen foothold: the hip steers the prosthetic heel to it, arriving
-                # at rest (swing-leg retraction), so it neither lands short nor slides on.
-                wb = cfg.w_foot * _smoothstep((u_p - 0.5) / 0.3)
-                if wb > 0.0:
-                    J, jdqd = jac[2]
-                    ax = cfg.foot_kp * (land + plan - pts[2, 0]) - cfg.foot_kd * (J[0] @ v) - jdqd[0]
-                    T.add(J[0], ax, wb)
+            self._prosthesis_swing_tasks(T, jac, pts, s, s_dot, q_ref[3] - lean + fp, qd_ref[3], qdd_ref[3], fp)
         if self.transtibial:  # the amputee's own knee on the prosthesis side (dof 7, reference index 4),
             # with the sound leg's gains per domain (swing gains in stance too: 4/5 pd episodes fell, measured)
             kp, kd, w = ((cfg.stance_kp, cfg.stance_kd, cfg.w_stance_tt_knee) if pros_contact
