@@ -83,6 +83,10 @@ terrain, initial state, sensor biases.
 ## Version history
 * v0: first release (flat ground); terrain/surface/subject/sensor kwargs added with defaults that
   leave the flat-ground trajectories bitwise unchanged.
+* v0, later change (terrain only; flat ground still bitwise unchanged): the terrain context is per leg
+  (each leg's step, :class:`prosthenv.adaptation.TerrainContext`), the virtual human plans footholds
+  (:mod:`prosthenv.footholds`), and the ``obs_mode="intent"`` block grew from 7 to 13 entries (the sound
+  leg's step added). Terrain results and intent-trained agents from before are not comparable.
 """
 
 from __future__ import annotations
