@@ -7,6 +7,8 @@ import pytest
 import prosthenv  # registers the env ids
 from prosthenv.baselines import make_policy
 from prosthenv.evaluate import run_episode
+from prosthenv.adaptation import TerrainContext
+from prosthenv.envs.observation import PROSTHESIS_FIELDS
 from prosthenv.terrain import TERRAIN_DEFAULTS, make_terrain, parse_terrain
 
 
@@ -143,6 +145,11 @@ def test_each_leg_knows_the_step_it_is_making():
     while True:
         obs, _, term, trunc, info = env.step(pol.predict(obs)[0])
         modes.add(info["mode"])
+        # What a device reads from the intent observation is the context the env built the reference from.
+        ctx, read = env.unwrapped.context, TerrainContext.from_intent(obs[len(PROSTHESIS_FIELDS):])
+        assert [m for m, _ in read.steps] == [m for m, _ in ctx.steps]
+        assert np.allclose([r for _, r in read.steps] + [read.alpha], [r for _, r in ctx.steps] + [ctx.alpha],
+                           atol=1e-6)  # float32 observation
         if term or trunc:
             break
     assert modes == {"level", "stairs_up"}  # the prosthesis stepped onto the stairs
