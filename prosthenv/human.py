@@ -157,7 +157,7 @@ class VirtualHuman:
         self.tau_max = np.append(lim, lim[1]) if self.transtibial else lim
         self.speed = reference.speed
         g = sim.body_model.geometry
-        self._foot = float(g["toe_x"] - g["heel_x"])  # heel to toe contact point [m]
+        self.foot_length = float(g["toe_x"] - g["heel_x"])  # heel to toe contact point [m]
         self._kin = mujoco.MjData(sim.model)  # scratch data for the landing-pose kinematics
         self._reach_cache: dict = {}
         #: The ground the human sees (a :class:`prosthenv.terrain.Terrain`; None = flat) and the
@@ -254,11 +254,7 @@ class VirtualHuman:
         # s = 0.5, plus the foot-placement shift) moved off any edge (prosthenv.footholds).
         # The chosen foothold is kept in world coordinates (self.foothold[0]) and, in late swing, the
         # heel is steered to it (not only shifted relative to the hip: the landing phase drifts).
-        land = sim.qpos[0] + self.ref.progression(s, 0.5 if s < 0.8 else 1.5) + self._reach(0) + fp + self._land_bias[0]
-        prev = None if self.foothold[0] is None else self.foothold[0] - land
-        plan = foothold_shift(self.terrain, land, self._foot, cfg.foothold_max, prev)
-        land += plan
-        self.foothold[0] = land
+        land, plan = self._plan_foothold(0, s, 0.5 if s < 0.8 else 1.5, fp)
         shift = (fp + plan) * u
         b = _smoothstep((u - 0.4) / 0.4) if plan != 0.0 else 0.0  # weight of the world-fixed foothold
         bump = cfg.heel_clearance * math.sin(math.pi * u)
@@ -272,7 +268,7 @@ class VirtualHuman:
         az = cfg.foot_kp * (CONTACT_RADIUS + h + bump + g - pts[0, 1]) + cfg.foot_kd * (dh * s_dot + dbump - pv[1]) - jdqd[1]
         T.add(J[0], ax, cfg.w_foot)
         T.add(J[1], az, cfg.w_foot)
-        self._toe_task(T, jac, pts, 1, s, u, s_dot, cfg.w_foot, land + self._foot)
+        self._height_task(T, jac, pts, 1, *self.ref.sound_toe(s), u, s_dot, cfg.w_foot, land + self.foot_length)
 
     def _prosthesis_swing_tasks(self, T: "_TaskStack", jac, pts: np.ndarray, s: float, s_dot: float,
                                 alpha_ref: float, dalpha_ref: float, ddalpha_ref: float, fp: float) -> None:
@@ -283,21 +279,17 @@ class VirtualHuman:
         (``thigh_reach`` m per rad) and, on stairs, steered to in late swing."""
         cfg, ref, q, v = self.cfg, self.ref, self.sim.qpos, self.sim.qvel
         u_p = self._swing_progress(s)
-        land = (q[0] + ref.progression(s if s > 0.3 else s + 1.0, 1.0) + self._reach(1) + cfg.thigh_reach * fp
-                + self._land_bias[1])
-        prev = None if self.foothold[1] is None else self.foothold[1] - land
-        plan = foothold_shift(self.terrain, land, self._foot, cfg.foothold_max, prev)
-        self.foothold[1] = land + plan
+        land, plan = self._plan_foothold(1, s if s > 0.3 else s + 1.0, 1.0, cfg.thigh_reach * fp)
         # On a stairs step the prosthetic foot — lifted by the hip alone — clears all ground up to its
         # landing from the start of the swing, heel as well as toe.
         stairs = self.context.steps[1][0].startswith("stairs")
         ahead = math.inf if stairs else None
-        self._height_task(T, jac, pts, 3, *ref.sound_toe(s + 0.5), u_p, s_dot, cfg.w_pros_toe, land + plan + self._foot,
-                          self._ground_ahead(pts[3, 0], land + plan + self._foot, ahead))
-        g_heel = self._ground_ahead(pts[2, 0], land + plan, ahead)
+        self._height_task(T, jac, pts, 3, *ref.sound_toe(s + 0.5), u_p, s_dot, cfg.w_pros_toe, land + self.foot_length,
+                          self._ground_ahead(pts[3, 0], land + self.foot_length, ahead))
+        g_heel = self._ground_ahead(pts[2, 0], land, ahead)
         if stairs and g_heel > self._ground_under([pts[2, 0]]) + 0.02:
             _, hh, _, dhh = ref.sound_heel(s + 0.5)
-            self._height_task(T, jac, pts, 2, hh, dhh, u_p, s_dot, cfg.w_pros_toe, land + plan, g_heel)
+            self._height_task(T, jac, pts, 2, hh, dhh, u_p, s_dot, cfg.w_pros_toe, land, g_heel)
         alpha_ref = alpha_ref + plan / cfg.thigh_reach * u_p
         b = ddalpha_ref + cfg.swing_kp * (alpha_ref - (q[6] - q[2])) + cfg.swing_kd * (dalpha_ref - (v[6] - v[2]))
         T.add_dof(6, b, cfg.w_swing, minus=2)
@@ -307,14 +299,21 @@ class VirtualHuman:
             wb = cfg.w_foot * _smoothstep((u_p - 0.5) / 0.3)
             if wb > 0.0:
                 J, jdqd = jac[2]
-                ax = cfg.foot_kp * (land + plan - pts[2, 0]) - cfg.foot_kd * (J[0] @ v) - jdqd[0]
+                ax = cfg.foot_kp * (land - pts[2, 0]) - cfg.foot_kd * (J[0] @ v) - jdqd[0]
                 T.add(J[0], ax, wb)
 
-    def _toe_task(self, T: "_TaskStack", jac, pts: np.ndarray, k: int, s_leg_ref: float, u: float, s_dot: float,
-                  w: float, land: float) -> None:
-        """Toe of contact point ``k`` (landing at ``land``) follows the reference toe height above the
-        ground ahead + clearance."""
-        self._height_task(T, jac, pts, k, *self.ref.sound_toe(s_leg_ref), u, s_dot, w, land)
+    def _plan_foothold(self, leg: int, s_from: float, s_land: float, placement: float) -> tuple[float, float]:
+        """Foothold of ``leg`` (0 sound, 1 prosthesis), kept in world coordinates in ``self.foothold``:
+        the natural landing — the hip now, plus the reference walk's hip progression from phase
+        ``s_from`` to the leg's heel strike at ``s_land``, the landing pose's reach, the foot-placement
+        shift ``placement`` [m] and the learned bias — moved off any edge (:mod:`prosthenv.footholds`;
+        the plan of this swing so far is preferred). Returns (heel landing x, shift from the natural)."""
+        land = (self.sim.qpos[0] + self.ref.progression(s_from, s_land) + self._reach(leg) + placement
+                + self._land_bias[leg])
+        prev = None if self.foothold[leg] is None else self.foothold[leg] - land
+        plan = foothold_shift(self.terrain, land, self.foot_length, self.cfg.foothold_max, prev)
+        self.foothold[leg] = land + plan
+        return land + plan, plan
 
     def _height_task(self, T: "_TaskStack", jac, pts: np.ndarray, k: int, h: float, dh: float, u: float,
                      s_dot: float, w: float, land: float, g: float | None = None) -> None:

@@ -150,21 +150,26 @@ class Terrain:
     heights: np.ndarray
     modes: np.ndarray
     rises: np.ndarray  # stair riser height [m] where the mode is a stairs mode, else 0
-    treads: np.ndarray | None = None  # stair tread depth [m] where the mode is a stairs mode, else 0
+    treads: np.ndarray  # stair tread depth [m] where the mode is a stairs mode, else 0
 
     def __post_init__(self) -> None:
         self._idx = np.arange(len(self.heights), dtype=float)  # sample indices (np.interp's grid)
         self._h = self.heights.tolist()  # for the scalar fast path
         # Per-sample mode names and stair pitch [rad] (+ up, − down), looked up per control step.
         self._modes = [MODES[int(m)] for m in self.modes]
-        t = self.treads if self.treads is not None else np.zeros(len(self.modes))
         self._pitch = [(-1.0 if m == "stairs_down" else 1.0) * math.atan(r / tr) if tr > 0.0 else 0.0
-                       for m, r, tr in zip(self._modes, self.rises.tolist(), t.tolist())]
+                       for m, r, tr in zip(self._modes, self.rises.tolist(), self.treads.tolist())]
 
     def _ahead(self, x: float) -> int:
         """Sample index ``MODE_LOOKAHEAD_M`` ahead of ``x`` (clamped)."""
         i = int(round((x + MODE_LOOKAHEAD_M - self.x0) / self.dx))
         return min(max(i, 0), len(self.modes) - 1)
+
+    def _span(self, x_lo: float, x_hi: float) -> tuple[int, int]:
+        """First and last sample index covering ``[x_lo, x_hi]`` (clamped to the profile)."""
+        n = len(self.heights) - 1
+        return (min(max(int(np.floor((x_lo - self.x0) / self.dx)), 0), n),
+                min(max(int(np.ceil((x_hi - self.x0) / self.dx)), 0), n))
 
     def height_at(self, x: float) -> float:
         """:meth:`height` of one point without numpy's per-call overhead (the same arithmetic as
@@ -188,10 +193,11 @@ class Terrain:
 
     def height(self, x: float | np.ndarray) -> float | np.ndarray:
         """Ground height at x (linear interpolation, as MuJoCo's height field)."""
+        if not np.ndim(x):
+            return 0.0 if self.flat else self.height_at(float(x))
         if self.flat:
-            return 0.0 * np.asarray(x) if np.ndim(x) else 0.0
-        i = (np.asarray(x) - self.x0) / self.dx
-        return np.interp(i, self._idx, self.heights) if np.ndim(x) else float(np.interp(i, self._idx, self.heights))
+            return 0.0 * np.asarray(x)
+        return np.interp((np.asarray(x) - self.x0) / self.dx, self._idx, self.heights)
 
     def slope(self, x: float, window: float = 0.3) -> float:
         """Mean ground slope (rise/run) over ``[x − window/2, x + window/2]``."""
@@ -217,9 +223,7 @@ class Terrain:
         the first stairs sample in between (a step across a riser), else the mode at ``x_to``."""
         if self.flat:
             return "level", 0.0
-        n = len(self.modes) - 1
-        i0 = min(max(int(np.floor((min(x_from, x_to) - self.x0) / self.dx)), 0), n)
-        i1 = min(max(int(np.ceil((max(x_from, x_to) - self.x0) / self.dx)), 0), n)
+        i0, i1 = self._span(min(x_from, x_to), max(x_from, x_to))
         seg = self.modes[i0:i1 + 1]
         stairs = np.flatnonzero(seg >= MODES.index("stairs_up"))
         if len(stairs):
@@ -231,19 +235,15 @@ class Terrain:
         """Largest height step [m] between neighbouring samples in ``[x_lo, x_hi]`` (0 without edges)."""
         if self.flat:
             return 0.0
-        n = len(self.heights) - 1
-        i0 = min(max(int(np.floor((x_lo - self.x0) / self.dx)), 0), n)
-        i1 = min(max(int(np.ceil((x_hi - self.x0) / self.dx)), 0), n)
+        i0, i1 = self._span(x_lo, x_hi)
         return float(np.max(np.abs(np.diff(self.heights[i0:i1 + 1])))) if i1 > i0 else 0.0
 
     def ground_max(self, x_lo: float, x_hi: float) -> float:
         """Highest ground between ``x_lo`` and ``x_hi`` (what a swing foot must clear)."""
         if self.flat:
             return 0.0
-        i0 = int(np.floor((x_lo - self.x0) / self.dx))
-        i1 = int(np.ceil((x_hi - self.x0) / self.dx)) + 1
-        i0, i1 = min(max(i0, 0), len(self.heights) - 1), min(max(i1, 1), len(self.heights))
-        return float(np.max(self.heights[i0:max(i1, i0 + 1)]))
+        i0, i1 = self._span(x_lo, x_hi)
+        return float(np.max(self.heights[i0:max(i1, i0) + 1]))
 
     def info(self) -> dict[str, Any]:
         return {"version": TERRAIN_VERSION, **self.params}
@@ -330,7 +330,7 @@ def make_terrain(params: dict[str, Any], length: float, rng: np.random.Generator
     and parameters), so the same env seed gives the same terrain."""
     kind = params["type"]
     if kind == "flat":
-        return Terrain(params, x0, dx, np.zeros(2), np.zeros(2, dtype=int), np.zeros(2))
+        return Terrain(params, x0, dx, np.zeros(2), np.zeros(2, dtype=int), np.zeros(2), np.zeros(2))
     P = _Profile(dx)
     P.h.append(np.zeros(1))
     P.m.append(np.zeros(1, dtype=int))

@@ -268,8 +268,6 @@ class TransfemoralWalkEnv(gym.Env):
         self._down_time = [0.0, 0.0]
         self._takeoff: list[float | None] = [None, None]  # toe x at each foot's last toe-off
         self._step_key: list[tuple | None] = [None, None]  # (take-off, landing) the step mode was read for
-        g = self.sim.body_model.geometry
-        self._foot = float(g["toe_x"] - g["heel_x"])
         ref = self.reference
         q, qd = reference_state(self.sim, ref, START_PHASE, rng=self.np_random, noise=self.init_noise)
         s_start = ref.toe_off if START_PHASE >= ref.toe_off else 0.0
@@ -401,7 +399,7 @@ class TransfemoralWalkEnv(gym.Env):
                 key = (self._takeoff[k], round(land, 2))
                 if key != self._step_key[k]:
                     self._step_key[k] = key
-                    steps[k] = t.step_mode(self._takeoff[k], key[1] + self._foot)
+                    steps[k] = t.step_mode(self._takeoff[k], key[1] + self.human.foot_length)
         c = self.context
         if (steps[0], steps[1]) != c.steps or self._alpha != c.alpha or self._pitch != c.pitch:
             self.context = self.human.context = TerrainContext((steps[0], steps[1]), self._alpha, self._pitch)
