@@ -348,6 +348,9 @@ class VirtualHuman:
         key = (leg, c.steps, round(c.alpha, 2), round(c.pitch, 2))
         r = self._reach_cache.get(key)
         if r is None:
+            # Computed for the key's rounded angles, so a cached value does not depend on which
+            # context first filled it (episodes stay independent of the ones before them).
+            c = TerrainContext(c.steps, key[2], key[3])
             s = 0.5 if leg == 0 else 0.0  # prosthesis phase at that leg's heel strike
             d, ref = self._kin, self.ref
             d.qpos[:] = 0.0

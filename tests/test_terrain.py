@@ -66,6 +66,17 @@ def test_same_seed_same_world_and_trajectory_different_seed_differs():
     assert not np.array_equal(h3[1], h4[1]) and h3[2] != h4[2]
 
 
+def test_an_episode_does_not_depend_on_the_episodes_before_it():
+    """Seed 3 on a ramp gives the same trajectory in a fresh env and after other episodes there."""
+    kw = {"terrain": {"type": "slope", "angle_deg": 3}}
+    fresh, _ = _rollout(gym.make("prosthenv/TransfemoralWalk-v0", **kw), steps=900)
+    env = gym.make("prosthenv/TransfemoralWalk-v0", **kw)
+    for seed in (0, 1):
+        _rollout(env, steps=900, seed=seed)
+    after, _ = _rollout(env, steps=900)
+    assert np.array_equal(fresh, after)
+
+
 def test_realistic_sensors_are_noisy_delayed_and_ideal_is_exact():
     ideal = gym.make("prosthenv/TransfemoralWalk-v0")
     real = gym.make("prosthenv/TransfemoralWalkRealistic-v0")
