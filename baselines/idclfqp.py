@@ -13,7 +13,8 @@ reacts instantly to the knee torque.
   ``λ = (F_x, F_z, M_y)`` at the ankle), socket force taken as 0 (thesis "No Sensor").
 * ``forceest`` — as ``nosensor`` plus the residual-dynamics force estimate of eqs. 7.1–7.3:
   ``F̂_{k−1} = D_s (q̈_est − q̈_exp)`` with ``q̈_exp = D_s⁻¹(−H_s + B_s u_{k−1} + J_csᵀ λ̄_{k−1})``
-  (λ̄: the holonomic-constraint force under ``u_{k−1}``), averaged over a window of ``N`` steps.
+  (λ̄: the holonomic-constraint force under ``u_{k−1}``), averaged over a window of ``N`` steps; the QP
+  compensates the fraction ``β`` (``estimate_gain``, ours: the thesis compensates all of it) of it.
 * ``sensor`` — measured socket wrench (load cell) ``J_fsᵀ F_f`` plus insole vertical force and pitch
   moment; only the horizontal ground force ``λ_x`` is solved for (eq. 8.1 / 9.1).
 * ``ess`` — ``sensor`` plus the estimate-to-state-stability term of chapter 6 in the CLF bound:
@@ -91,6 +92,13 @@ class IDCLFQPConfig:
     rho: float = 100.0  # linear penalty on the CLF relaxation ζ
     sigma_zeta: float = 1e-2
     window: int = 1  # force-estimator averaging window N (thesis: 1 in simulation, 10/30 on hardware)
+    #: Fraction β of the force estimate the QP compensates (ours; the thesis compensates all of it). At
+    #: β = 1 the estimate and the controller form a loop through the compliant foot contact that
+    #: oscillates at ≈ 10 Hz in stance (knee-row residual ±50 N·m; observed without feeding it back it is
+    #: a smooth ±20 N·m) and S1 falls on every seed. Averaging (N > 1, or a low-pass) adds delay and falls
+    #: sooner; a gain below 1 damps the loop. S1 / S2 falls of 5 × 100 strides (ε 0.03): β 0.6 → 2 / 0,
+    #: 0.5 → 1 / –, 0.4 → 0 / 0 (results/STATUS.md).
+    estimate_gain: float = 0.4
     eps_bar: float = 50.0  # ESS ε̄
     stance_load: float = 0.05  # × BW of insole force that makes the foot a contact
 
@@ -103,6 +111,8 @@ class IDCLFQPConfig:
             raise ValueError(f"eps must be in (0, 1), got {self.eps}")
         if self.window < 1:
             raise ValueError(f"window must be >= 1, got {self.window}")
+        if not 0.0 <= self.estimate_gain <= 1.0:
+            raise ValueError(f"estimate_gain must be in [0, 1], got {self.estimate_gain}")
 
 
 def res_clf(eps: float, q_weights: tuple[float, float]) -> tuple[np.ndarray, float]:
@@ -264,7 +274,7 @@ class IDCLFQPPolicy:
             Jc, Jd = J_foot, Jd_foot
             lam_lo[:], lam_hi[:] = -big, big
             if f_est is not None:
-                F_known += f_est
+                F_known += c.estimate_gain * f_est
 
         # Outputs and RES-CLF.
         V, LfV, LgV, nu, ydd_d = self.outputs(o, q[3:], v[3:])

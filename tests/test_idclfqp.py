@@ -21,6 +21,8 @@ def test_variants_are_one_configured_policy_and_bad_config_is_rejected():
         IDCLFQPConfig(variant="magic")
     with pytest.raises(ValueError, match="eps"):
         IDCLFQPConfig(eps=2.0)
+    with pytest.raises(ValueError, match="estimate_gain"):
+        IDCLFQPConfig(variant="forceest", estimate_gain=1.5)
 
 
 def test_res_clf_is_a_lyapunov_function_of_the_output_dynamics():
@@ -78,6 +80,13 @@ def test_force_sensing_tracks_the_stance_knee_better_than_no_sensor():
     nosensor = evaluate("idclfqp-nosensor", "prosthenv/TransfemoralWalk-v0", kw, episodes=1, strides=5, seed=0)
     assert not sensor["episodes"][0]["fell"] and not nosensor["episodes"][0]["fell"]
     assert sensor["summary"]["rmse_knee_stance"] < 0.5 * nosensor["summary"]["rmse_knee_stance"]
+
+
+def test_force_estimating_variant_walks():
+    """S1 seed 1: falls in the 5th stride when the whole estimate is fed back (estimate_gain 1)."""
+    doc = evaluate("idclfqp-forceest", "prosthenv/TransfemoralWalk-v0", {"subject": "S1"}, episodes=1, strides=10,
+                   seed=1)
+    assert not doc["episodes"][0]["fell"] and doc["episodes"][0]["strides"] == 10
 
 
 def test_oracle_requires_the_privileged_observation_and_walks():
