@@ -308,8 +308,8 @@ class VirtualHuman:
         ``s_from`` to the leg's heel strike at ``s_land``, the landing pose's reach, the foot-placement
         shift ``placement`` [m] and the learned bias — moved off any edge (:mod:`prosthenv.footholds`;
         the plan of this swing so far is preferred). Returns (heel landing x, shift from the natural)."""
-        land = (self.sim.qpos[0] + self.ref.progression(s_from, s_land) + self._reach(leg) + placement
-                + self._land_bias[leg])
+        land = float(self.sim.qpos[0] + self.ref.progression(s_from, s_land) + self._reach(leg) + placement
+                     + self._land_bias[leg])  # a Python float: it is used in many scalar lookups
         prev = None if self.foothold[leg] is None else self.foothold[leg] - land
         plan = foothold_shift(self.terrain, land, self.foot_length, self.cfg.foothold_max, prev)
         self.foothold[leg] = land + plan
@@ -333,6 +333,7 @@ class VirtualHuman:
         if self.terrain is None or self.terrain.flat:
             return 0.0
         ahead = self.cfg.clearance_lookahead if lookahead is None else lookahead
+        x = float(x)
         return self.terrain.ground_max(x - 0.03, max(min(x + ahead, land), x) + 0.03)
 
     def _ground_under(self, xs) -> float:

@@ -111,7 +111,7 @@ class WalkerSim:
         into the height field (visual, and the ground for every non-foot geom) and the foot tiles."""
         self.set_terrain(terrain.heights)
         self.terrain = terrain
-        self._tile_pairs = [(int(g), int(b)) for g, b in zip(self.contact_geoms, self._tile_mocap)]
+        self._tile_mocap_list = [int(b) for b in self._tile_mocap]
         self.data.mocap_pos[self._tile_mocap, 1] = 0.0
         self.data.mocap_quat[self._tile_mocap, 1] = 0.0
         self.data.mocap_quat[self._tile_mocap, 3] = 0.0
@@ -125,11 +125,15 @@ class WalkerSim:
         t, d = self.terrain, self.data
         r, T = CONTACT_RADIUS, TILE_HALF_THICKNESS
         pos, quat = d.mocap_pos, d.mocap_quat
-        for g, b in self._tile_pairs:
-            x = float(d.geom_xpos[g, 0])
-            h = t.height_at(x)
-            theta = math.atan((t.height_at(x + r) - t.height_at(x - r)) / (2 * r))
+        height = t.height_at
+        for x, b in zip(d.geom_xpos[self.contact_geoms, 0].tolist(), self._tile_mocap_list):
+            h = height(x)
+            rise = height(x + r) - height(x - r)
             # Tile x-axis along (cos θ, 0, sin θ): rotation about +y by −θ; centre half a thickness below.
+            if rise == 0.0:  # level (θ = 0: the same numbers as the general case, without the trigonometry)
+                pos[b, 0], pos[b, 2], quat[b, 0], quat[b, 2] = x, h - T, 1.0, -0.0
+                continue
+            theta = math.atan(rise / (2 * r))
             pos[b, 0] = x + math.sin(theta) * T
             pos[b, 2] = h - math.cos(theta) * T
             quat[b, 0] = math.cos(-theta / 2)

@@ -140,6 +140,25 @@ def _check(p: dict[str, Any]) -> None:
         raise ValueError(f"terrain {kind!r}: {bad}; got {p}")
 
 
+def _sparse_table(values: np.ndarray) -> list[list[float]]:
+    """Level k: the maximum of ``values[i:i + 2**k]`` for every i (as Python floats)."""
+    levels = [np.asarray(values, dtype=float)]
+    w = 1
+    while 2 * w <= len(values):
+        prev = levels[-1]
+        levels.append(np.maximum(prev[:-w], prev[w:]))
+        w *= 2
+    return [lv.tolist() for lv in levels]
+
+
+def _range_max(table: list[list[float]], i: int, j: int) -> float:
+    """Maximum of the tabled values with indices ``i..j`` (inclusive, i ≤ j)."""
+    k = (j - i + 1).bit_length() - 1
+    row = table[k]
+    a, b = row[i], row[j - (1 << k) + 1]
+    return a if a >= b else b
+
+
 @dataclass
 class Terrain:
     """A sampled height profile: ``heights[i]`` at ``x0 + i·dx``; ``modes[i]`` an index into MODES."""
@@ -159,6 +178,11 @@ class Terrain:
         self._modes = [MODES[int(m)] for m in self.modes]
         self._pitch = [(-1.0 if m == "stairs_down" else 1.0) * math.atan(r / tr) if tr > 0.0 else 0.0
                        for m, r, tr in zip(self._modes, self.rises.tolist(), self.treads.tolist())]
+        self._flat = self.params["type"] == "flat"
+        # Range-maximum tables (sparse tables: level k holds the max over 2**k consecutive entries) of
+        # the heights and of the height steps between neighbouring samples: ground_max / max_step in O(1).
+        self._max_h = _sparse_table(self.heights)
+        self._max_step = _sparse_table(np.abs(np.diff(self.heights)))
 
     def _ahead(self, x: float) -> int:
         """Sample index ``MODE_LOOKAHEAD_M`` ahead of ``x`` (clamped)."""
@@ -167,9 +191,9 @@ class Terrain:
 
     def _span(self, x_lo: float, x_hi: float) -> tuple[int, int]:
         """First and last sample index covering ``[x_lo, x_hi]`` (clamped to the profile)."""
-        n = len(self.heights) - 1
-        return (min(max(int(np.floor((x_lo - self.x0) / self.dx)), 0), n),
-                min(max(int(np.ceil((x_hi - self.x0) / self.dx)), 0), n))
+        n = len(self._h) - 1
+        return (min(max(math.floor((x_lo - self.x0) / self.dx), 0), n),
+                min(max(math.ceil((x_hi - self.x0) / self.dx), 0), n))
 
     def height_at(self, x: float) -> float:
         """:meth:`height` of one point without numpy's per-call overhead (the same arithmetic as
@@ -185,7 +209,7 @@ class Terrain:
 
     @property
     def flat(self) -> bool:
-        return self.params["type"] == "flat"
+        return self._flat
 
     @property
     def length(self) -> float:
@@ -236,14 +260,14 @@ class Terrain:
         if self.flat:
             return 0.0
         i0, i1 = self._span(x_lo, x_hi)
-        return float(np.max(np.abs(np.diff(self.heights[i0:i1 + 1])))) if i1 > i0 else 0.0
+        return _range_max(self._max_step, i0, i1 - 1) if i1 > i0 else 0.0
 
     def ground_max(self, x_lo: float, x_hi: float) -> float:
         """Highest ground between ``x_lo`` and ``x_hi`` (what a swing foot must clear)."""
         if self.flat:
             return 0.0
         i0, i1 = self._span(x_lo, x_hi)
-        return float(np.max(self.heights[i0:max(i1, i0) + 1]))
+        return _range_max(self._max_h, i0, max(i1, i0))
 
     def info(self) -> dict[str, Any]:
         return {"version": TERRAIN_VERSION, **self.params}

@@ -380,7 +380,9 @@ class TransfemoralWalkEnv(gym.Env):
         t = self.terrain
         if t.flat:
             return
-        x = float(self.sim.qpos[0]) if np.isfinite(self.sim.qpos[0]) else 0.0
+        x = float(self.sim.qpos[0])
+        if not math.isfinite(x):
+            x = 0.0
         a = min(self.dt / ALPHA_TAU, 1.0)
         target = math.atan(t.slope(x + 0.3, 1.0)) if t.mode(x) in ("ramp_up", "ramp_down") else 0.0
         self._alpha = _low_pass(self._alpha, target, a)
@@ -396,7 +398,7 @@ class TransfemoralWalkEnv(gym.Env):
             self._down_time[k] = 0.0
             land = self.human.foothold[k]  # where the person will put this foot (heel x), None = not planned
             if land is not None and self._takeoff[k] is not None:
-                key = (self._takeoff[k], round(land, 2))
+                key = (self._takeoff[k], round(land * 100.0) / 100.0)  # to the cm
                 if key != self._step_key[k]:
                     self._step_key[k] = key
                     steps[k] = t.step_mode(self._takeoff[k], key[1] + self.human.foot_length)
