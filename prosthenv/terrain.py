@@ -175,7 +175,7 @@ class Terrain:
         self._idx = np.arange(len(self.heights), dtype=float)  # sample indices (np.interp's grid)
         self._h = self.heights.tolist()  # for the scalar fast path
         # Per-sample mode names and stair pitch [rad] (+ up, − down), looked up per control step.
-        self._modes = [MODES[int(m)] for m in self.modes]
+        self._modes = [MODES[m] for m in self.modes.tolist()]
         self._pitch = [(-1.0 if m == "stairs_down" else 1.0) * math.atan(r / tr) if tr > 0.0 else 0.0
                        for m, r, tr in zip(self._modes, self.rises.tolist(), self.treads.tolist())]
         self._flat = self.params["type"] == "flat"
@@ -183,6 +183,11 @@ class Terrain:
         # the heights and of the height steps between neighbouring samples: ground_max / max_step in O(1).
         self._max_h = _sparse_table(self.heights)
         self._max_step = _sparse_table(np.abs(np.diff(self.heights)))
+        # Index of the first stairs sample at or after each sample (len(modes) if none): step_mode in O(1).
+        n = len(self.modes)
+        at = np.where(self.modes >= MODES.index("stairs_up"), np.arange(n), n)
+        self._next_stairs = np.minimum.accumulate(at[::-1])[::-1].tolist()
+        self._rises = self.rises.tolist()
 
     def _ahead(self, x: float) -> int:
         """Sample index ``MODE_LOOKAHEAD_M`` ahead of ``x`` (clamped)."""
@@ -235,6 +240,13 @@ class Terrain:
             return "level"
         return self._modes[self._ahead(x)]
 
+    def mode_pitch(self, x: float) -> tuple[str, float]:
+        """:meth:`mode` and :meth:`pitch` at ``x`` in one lookup."""
+        if self.flat:
+            return "level", 0.0
+        i = self._ahead(x)
+        return self._modes[i], self._pitch[i]
+
     def pitch(self, x: float) -> float:
         """Stair pitch angle [rad] (+ up, − down; atan(rise/tread)) of the stairs ``MODE_LOOKAHEAD_M``
         ahead of ``x``; 0 off stairs — the incline of the line through the stair nosings."""
@@ -248,12 +260,10 @@ class Terrain:
         if self.flat:
             return "level", 0.0
         i0, i1 = self._span(min(x_from, x_to), max(x_from, x_to))
-        seg = self.modes[i0:i1 + 1]
-        stairs = np.flatnonzero(seg >= MODES.index("stairs_up"))
-        if len(stairs):
-            k = i0 + int(stairs[0])
-            return MODES[int(self.modes[k])], float(self.rises[k])
-        return MODES[int(self.modes[i1])], 0.0
+        k = self._next_stairs[i0]
+        if k <= i1:
+            return self._modes[k], self._rises[k]
+        return self._modes[i1], 0.0
 
     def max_step(self, x_lo: float, x_hi: float) -> float:
         """Largest height step [m] between neighbouring samples in ``[x_lo, x_hi]`` (0 without edges)."""

@@ -384,9 +384,10 @@ class TransfemoralWalkEnv(gym.Env):
         if not math.isfinite(x):
             x = 0.0
         a = min(self.dt / ALPHA_TAU, 1.0)
-        target = math.atan(t.slope(x + 0.3, 1.0)) if t.mode(x) in ("ramp_up", "ramp_down") else 0.0
+        mode, pitch = t.mode_pitch(x)
+        target = math.atan(t.slope(x + 0.3, 1.0)) if mode in ("ramp_up", "ramp_down") else 0.0
         self._alpha = _low_pass(self._alpha, target, a)
-        self._pitch = _low_pass(self._pitch, t.pitch(x), a)
+        self._pitch = _low_pass(self._pitch, pitch, a)
         steps = list(self.context.steps)
         active = self._contacts.active
         for k in (0, 1):  # sound, prosthesis
