@@ -13,6 +13,13 @@ Rules (chosen; the sources give trends, not trajectories):
   and the foot lies flat on the slope: at +8° this gives +8° hip and knee flexion at initial contact
   and +8° ankle dorsiflexion, the size of the changes McIntosh et al. (2006, J. Biomech. 39) and
   Lay et al. (2006) report for 8.5–10° inclines (hip +6…+10°, knee +6…+12°, ankle +5…+9°).
+  The ankle's α is taken at heel strike (the swing foot keeps its level posture and meets the rising
+  ground) and fades out linearly by 30 % of the cycle (ours, measured), so that late stance and
+  push-off keep the level plantarflexion. Held through stance, it kept the trailing sound foot heel
+  down, toe off the ground at the opposite heel strike — no push-off in double support — and the
+  walker stalled over the prosthesis (S1, +3°, 40 seeds × 30 strides, fall rate held → faded: `pd`
+  0.50 → 0.30, `idclfqp-sensor` 0.275 → 0.15, `pd-mode` 0.95 → 0.40; ramped in smoothly over late
+  swing instead: 0.425 / 0.30 / 0.375, or over the first 6 % of stance: 0.475 / 0.45 / 0.575).
   Downhill the *rigid-leg* rule — the whole leg rotates by α (hip α, knee and ankle unchanged),
   foot flat on the slope; it misses the larger stance knee flexion the same studies report for
   descent (their +5…+12°), a known limitation.
@@ -74,10 +81,15 @@ def support_offsets(mode: str, rise: float, s: float) -> np.ndarray:
     return np.zeros(3)
 
 
-def ramp_offsets(alpha: float) -> np.ndarray:
-    """Ramp rule (module docstring): shank-vertical uphill, rigid-leg downhill."""
+#: Fraction of the cycle after heel strike by which the uphill ankle dorsiflexion has faded out.
+RAMP_ANKLE_FADE = 0.3
+
+
+def ramp_offsets(alpha: float, s: float) -> np.ndarray:
+    """Ramp rule (module docstring) at phase ``s``: shank-vertical uphill (the ankle's part fading out
+    over early stance), rigid-leg downhill."""
     if alpha >= 0.0:
-        return np.array([alpha, alpha, alpha])
+        return np.array([alpha, alpha, alpha * max(1.0 - (s % 1.0) / RAMP_ANKLE_FADE, 0.0)])
     return np.array([alpha, 0.0, 0.0])
 
 
@@ -132,11 +144,14 @@ def leg_offsets(own: tuple[str, float], other: tuple[str, float], alpha: float, 
     and the support offsets for the other leg's step — ``own`` / ``other`` are ``(mode, rise)``."""
     out = step_offsets(own[0], own[1], s) + support_offsets(other[0], other[1], s)
     if alpha != 0.0 and not own[0].startswith("stairs"):
-        out = out + ramp_offsets(alpha)
+        out = out + ramp_offsets(alpha, s)
     return out
 
 
 def leg_velocity_offsets(own: tuple[str, float], other: tuple[str, float], alpha: float, s: float, s_dot: float,
                          ds: float = 1e-3) -> np.ndarray:
-    """Time derivative of :func:`leg_offsets` at constant terrain (central difference in s, × ṡ)."""
-    return (leg_offsets(own, other, alpha, s + ds) - leg_offsets(own, other, alpha, s - ds)) / (2 * ds) * s_dot
+    """Time derivative of :func:`leg_offsets` at constant terrain (central difference in s, × ṡ), taken
+    within the current cycle: the offsets may step at heel strike (s = 0), whose rate is not a velocity."""
+    s = s % 1.0
+    lo, hi = max(s - ds, 0.0), min(s + ds, 1.0 - 1e-9)
+    return (leg_offsets(own, other, alpha, hi) - leg_offsets(own, other, alpha, lo)) / (hi - lo) * s_dot

@@ -125,6 +125,19 @@ def test_controller_model_mismatch_is_explicit():
     assert pol.bw == pytest.approx(66.0 * 9.81, rel=1e-3)
 
 
+def test_uphill_reference_and_its_velocity_stay_bounded_across_heel_strike():
+    """Uphill the ankle takes the slope's dorsiflexion at heel strike and gives it up by mid-stance
+    (push-off keeps the level plantarflexion); the reference velocity pd-mode tracks has no spike
+    where the offsets step at heel strike."""
+    from prosthenv.adaptation import leg_offsets, leg_velocity_offsets
+
+    lvl, a = ("level", 0.0), np.radians(8.0)
+    assert leg_offsets(lvl, lvl, a, 0.0)[2] == pytest.approx(a) and leg_offsets(lvl, lvl, a, 0.5)[2] == 0.0
+    assert leg_offsets(lvl, lvl, a, 0.5)[1] == pytest.approx(a)  # the knee keeps its flexion
+    rates = [leg_velocity_offsets(lvl, lvl, a, s, 1.0) for s in np.linspace(0.0, 1.0, 2001)]
+    assert np.max(np.abs(rates)) <= a / 0.3 + 1e-6  # the fade's own slope, nothing steeper
+
+
 def test_foothold_planner_keeps_the_foot_off_edges():
     """A landing across a stair riser is moved onto one tread; smooth ground and ramps are left alone."""
     from prosthenv.footholds import foothold_error, foothold_shift
