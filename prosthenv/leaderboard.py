@@ -192,7 +192,7 @@ def write_tables(suite_name: str, policies: list[str], out: str, fingerprints: d
                 doc = json.load(f)
             docs[condition][policy] = doc
             rows.append({"policy": policy, **doc["summary"], "target_speed_mps": doc["target_speed_mps"],
-                         "run": os.path.relpath(path, out)})
+                         "run": os.path.relpath(path, out), "git_commit": doc.get("git_commit")})
         rows.sort(key=lambda r: _score(r))
         board["conditions"][condition] = rows
     stem = suite.get("stem", "leaderboard")  # suites sharing an output folder keep their own tables
@@ -223,7 +223,23 @@ def markdown(board: dict) -> str:
                 f"{fmt(r.get('torque_rms_knee'), 1)} / {fmt(r.get('torque_rms_ankle'), 1)} | "
                 f"{fmt(r.get('solve_time_us_p50'), 0)} |")
         lines.append("")
+    lines += provenance(board)
     return "\n".join(lines)
+
+
+def provenance(board: dict) -> list[str]:
+    """Markdown lines naming the commits the table's run files were made at (runs are reused until their
+    file is deleted, so a table can mix code versions: re-run what a change touches)."""
+    counts: dict[str, int] = {}
+    for rows in board["conditions"].values():
+        for r in rows:
+            key = (r.get("git_commit") or "unknown")[:10]
+            counts[key] = counts.get(key, 0) + 1
+    if not counts:
+        return []
+    made = ", ".join(f"`{c}` ({n})" for c, n in sorted(counts.items(), key=lambda kv: -kv[1]))
+    return ["## Provenance", "", f"Run files by the commit they were made at (runs): {made}. A run file is "
+            "reused until it is deleted: after a change, delete the runs it affects and re-run the suite.", ""]
 
 
 def main_cli(suite: str, policies: list[str] | None, out: str, workers: int) -> int:

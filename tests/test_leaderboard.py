@@ -22,7 +22,10 @@ def test_second_run_recomputes_nothing_and_tables_rank(tiny_suite, tmp_path):
     assert [r["policy"] for r in rows] == ["pd", "passive"]  # passive falls: ranked last
     run = json.loads((tmp_path / "runs" / "tiny" / "pd__flat-S1.json").read_text())
     assert run["suite"] == {"name": "tiny", "version": 7, "condition": "flat-S1"} and "versions" in run
-    assert (tmp_path / "leaderboard.md").read_text().count("`pd`") == 1
+    table = (tmp_path / "leaderboard.md").read_text()
+    assert table.count("`pd`") == 1
+    # the table names the commit its run files were made at (2 runs, one commit or "unknown" outside git)
+    assert f"`{(run['git_commit'] or 'unknown')[:10]}` (2)" in table.split("## Provenance")[1]
     page = (tmp_path / "leaderboard.html").read_text()
     assert page.count('<span title="pd">pd</span>') == 1 and page.count('<span title="passive">passive</span>') == 1
     import re
