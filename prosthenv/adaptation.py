@@ -18,7 +18,7 @@ Rules (chosen; the sources give trends, not trajectories):
   push-off keep the level plantarflexion. Held through stance, it kept the trailing sound foot heel
   down, toe off the ground at the opposite heel strike — no push-off in double support — and the
   walker stalled over the prosthesis (S1, +3°, 40 seeds × 30 strides, fall rate held → faded: `pd`
-  0.50 → 0.30, `idclfqp-sensor` 0.275 → 0.15, `pd-mode` 0.95 → 0.40; ramped in smoothly over late
+  0.50 → 0.30, `idclfqp-sensor` 0.275 → 0.15, `pd-mode` 0.95 → 0.475; ramped in smoothly over late
   swing instead: 0.425 / 0.30 / 0.375, or over the first 6 % of stance: 0.475 / 0.45 / 0.575).
   Downhill the *rigid-leg* rule — the whole leg rotates by α (hip α, knee and ankle unchanged),
   foot flat on the slope; it misses the larger stance knee flexion the same studies report for
