@@ -70,7 +70,8 @@ VARIANTS = ("nosensor", "forceest", "sensor", "ess")
 #: were then swept for falls over seeds 0–4 × 100 strides on S1 and S2 (results/STATUS.md):
 #: ``ess`` 0.01 fell on 1/5 S1 seeds, 0.012 on none (S1 and S2; 0.015: 4/5, 0.02: 5/5 on S1 — the walker
 #: is chaotic there); ``nosensor`` 0.03 fell on 4/5 S2 seeds, 0.02 on none (S1 and S2; 0.01: 5/5 on S1,
-#: 0.04 / 0.05: 5/5 on S2); ``forceest`` falls on S1 at every ε tried (0.02–0.05) and keeps 0.03.
+#: 0.04 / 0.05: 5/5 on S2); ``forceest`` fell on S1 at every ε tried (0.02–0.05) with the whole estimate
+#: fed back and keeps 0.03, where ``estimate_gain`` (below) makes it fall-free.
 DEFAULT_EPS = {"nosensor": 0.02, "forceest": 0.03, "sensor": 0.01, "ess": 0.012}
 NQ, NU, NL = 5, 2, 3
 NY = NQ + NU + NL + 1  # + ζ

@@ -41,6 +41,13 @@ class Loop:
         return n / (time.perf_counter() - t0)
 
 
+def pd_loop(env_kwargs: dict) -> Loop:
+    """A TransfemoralWalk-v0 episode loop with ``pd`` acting."""
+    env = gym.make("prosthenv/TransfemoralWalk-v0", **env_kwargs)
+    pd = make_policy("pd", env)
+    return Loop(env, lambda o: pd.predict(o)[0])
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seconds", type=float, default=3.0, help="seconds per measurement slice")
@@ -52,14 +59,10 @@ def main() -> None:
     w = gym.make("Walker2d-v5")
     w.action_space.seed(0)
     walker = Loop(w, lambda o: w.action_space.sample())
-    env = gym.make("prosthenv/TransfemoralWalk-v0", **args.env_kwargs)
-    pd = make_policy("pd", env)
-    ours = Loop(env, lambda o: pd.predict(o)[0])
+    ours = pd_loop(args.env_kwargs)
     other = None
     if args.compare is not None:
-        env2 = gym.make("prosthenv/TransfemoralWalk-v0", **args.compare)
-        pd2 = make_policy("pd", env2)
-        other = Loop(env2, lambda o: pd2.predict(o)[0])
+        other = pd_loop(args.compare)
         other.rate(0.5)
     walker.rate(0.5), ours.rate(0.5)  # warm-up
     ratios, rel = [], []

@@ -67,7 +67,7 @@ class WalkerSim:
         if self.hfield >= 0:
             self.tile_geoms = np.array([gid(f"tile_{n}") for n in CONTACT_NAMES])
             self._is_ground[self.tile_geoms] = True
-            self._tile_mocap = m.body_mocapid[m.geom_bodyid[self.tile_geoms]]
+            self._tile_mocap = [int(b) for b in m.body_mocapid[m.geom_bodyid[self.tile_geoms]]]
         og = gid("obstacle")
         self.obstacle_mocap = int(m.body_mocapid[m.geom_bodyid[og]]) if og >= 0 else -1
         if og >= 0:
@@ -111,7 +111,6 @@ class WalkerSim:
         into the height field (visual, and the ground for every non-foot geom) and the foot tiles."""
         self.set_terrain(terrain.heights)
         self.terrain = terrain
-        self._tile_mocap_list = [int(b) for b in self._tile_mocap]
         self.data.mocap_pos[self._tile_mocap, 1] = 0.0
         self.data.mocap_quat[self._tile_mocap, 1] = 0.0
         self.data.mocap_quat[self._tile_mocap, 3] = 0.0
@@ -126,7 +125,7 @@ class WalkerSim:
         r, T = CONTACT_RADIUS, TILE_HALF_THICKNESS
         pos, quat = d.mocap_pos, d.mocap_quat
         height = t.height_at
-        for x, b in zip(d.geom_xpos[self.contact_geoms, 0].tolist(), self._tile_mocap_list):
+        for x, b in zip(d.geom_xpos[self.contact_geoms, 0].tolist(), self._tile_mocap):
             h = height(x)
             rise = height(x + r) - height(x - r)
             # Tile x-axis along (cos θ, 0, sin θ): rotation about +y by −θ; centre half a thickness below.

@@ -240,13 +240,6 @@ class Terrain:
             return "level"
         return self._modes[self._ahead(x)]
 
-    def mode_pitch(self, x: float) -> tuple[str, float]:
-        """:meth:`mode` and :meth:`pitch` at ``x`` in one lookup."""
-        if self.flat:
-            return "level", 0.0
-        i = self._ahead(x)
-        return self._modes[i], self._pitch[i]
-
     def pitch(self, x: float) -> float:
         """Stair pitch angle [rad] (+ up, − down; atan(rise/tread)) of the stairs ``MODE_LOOKAHEAD_M``
         ahead of ``x``; 0 off stairs — the incline of the line through the stair nosings."""

@@ -264,7 +264,6 @@ class TransfemoralWalkEnv(gym.Env):
         self.human.terrain = self.terrain
         self._alpha = self._pitch = 0.0
         self.context = self.human.context = TerrainContext()
-        self.mode = "level"
         self._down_time = [0.0, 0.0]
         self._takeoff: list[float | None] = [None, None]  # toe x at each foot's last toe-off
         self._step_key: list[tuple | None] = [None, None]  # (take-off, landing) the step mode was read for
@@ -330,7 +329,7 @@ class TransfemoralWalkEnv(gym.Env):
         self.phase.update(float(sim.qpos[0]), self._sensed[11], self._sensed[12])
 
         q = sim.qpos
-        ground = self.terrain.height_at(float(q[0])) if np.isfinite(q[0]) else 0.0
+        ground = self.terrain.height_at(float(q[0])) if math.isfinite(q[0]) else 0.0
         fall = bool(not np.all(np.isfinite(q)) or q[1] - ground < self._fall_height or abs(q[2]) > 0.7
                     or self._contacts.other)
         obs = self._observation()
@@ -347,6 +346,11 @@ class TransfemoralWalkEnv(gym.Env):
         return obs, reward, fall, truncated, self._info(fall, terms)
 
     # -- helpers ---------------------------------------------------------------------------------
+    @property
+    def mode(self) -> str:
+        """Terrain mode of the prosthesis's current step (``info["mode"]``)."""
+        return self.context.steps[1][0]
+
     @property
     def strides(self) -> int:
         """Completed prosthesis strides (heel strike to heel strike) this episode."""
@@ -384,10 +388,9 @@ class TransfemoralWalkEnv(gym.Env):
         if not math.isfinite(x):
             x = 0.0
         a = min(self.dt / ALPHA_TAU, 1.0)
-        mode, pitch = t.mode_pitch(x)
-        target = math.atan(t.slope(x + 0.3, 1.0)) if mode in ("ramp_up", "ramp_down") else 0.0
+        target = math.atan(t.slope(x + 0.3, 1.0)) if t.mode(x) in ("ramp_up", "ramp_down") else 0.0
         self._alpha = _low_pass(self._alpha, target, a)
-        self._pitch = _low_pass(self._pitch, pitch, a)
+        self._pitch = _low_pass(self._pitch, t.pitch(x), a)
         steps = list(self.context.steps)
         active = self._contacts.active
         for k in (0, 1):  # sound, prosthesis
@@ -406,7 +409,6 @@ class TransfemoralWalkEnv(gym.Env):
         c = self.context
         if (steps[0], steps[1]) != c.steps or self._alpha != c.alpha or self._pitch != c.pitch:
             self.context = self.human.context = TerrainContext((steps[0], steps[1]), self._alpha, self._pitch)
-            self.mode = steps[1][0]
 
     def _measure(self) -> None:
         """The 13 sensor channels, true and as measured (:mod:`prosthenv.sensors`)."""
