@@ -56,14 +56,35 @@ SUITES: dict[str, dict[str, Any]] = {
 
 
 
+#: Paths whose uncommitted edits change what a run computes (a run made with such edits is "+dirty").
+CODE_PATHS = ("prosthenv", "baselines", "agents", "pyproject.toml")
+
+
 def git_commit() -> str | None:
-    """The checkout's commit, if this is a git checkout (provenance only)."""
+    """The checkout's commit, if this is a git checkout (provenance only), with ``+dirty`` appended when
+    tracked files under :data:`CODE_PATHS` have uncommitted changes (the run is then not reproducible
+    from the commit alone)."""
     try:
         here = os.path.dirname(os.path.abspath(__file__))
-        out = subprocess.run(["git", "rev-parse", "HEAD"], cwd=here, capture_output=True, text=True, timeout=10)
-        return out.stdout.strip() or None if out.returncode == 0 else None
+
+        def git(*args: str) -> str | None:
+            out = subprocess.run(["git", *args], cwd=here, capture_output=True, text=True, timeout=10)
+            return out.stdout.strip() if out.returncode == 0 else None
+
+        rev, top = git("rev-parse", "HEAD"), git("rev-parse", "--show-toplevel")
+        if not rev or not top:
+            return None
+        dirty = git("-C", top, "status", "--porcelain", "--untracked-files=no", "--", *CODE_PATHS)
+        return rev + ("+dirty" if dirty else "")
     except (OSError, subprocess.SubprocessError):
         return None
+
+
+def short_commit(commit: str | None) -> str:
+    """How the provenance line names a run's commit: 10 hex digits (``+dirty`` kept), or ``unknown``."""
+    if not commit:
+        return "unknown"
+    return commit[:10] + ("+dirty" if commit.endswith("+dirty") else "")
 
 
 def run_path(out: str, suite: str, policy: str, condition: str) -> str:
@@ -233,13 +254,15 @@ def provenance(board: dict) -> list[str]:
     counts: dict[str, int] = {}
     for rows in board["conditions"].values():
         for r in rows:
-            key = (r.get("git_commit") or "unknown")[:10]
+            key = short_commit(r.get("git_commit"))
             counts[key] = counts.get(key, 0) + 1
     if not counts:
         return []
     made = ", ".join(f"`{c}` ({n})" for c, n in sorted(counts.items(), key=lambda kv: -kv[1]))
+    dirty = (" `+dirty`: made with uncommitted changes to the code, not reproducible from the commit alone."
+             if any(c.endswith("+dirty") for c in counts) else "")
     return ["## Provenance", "", f"Run files by the commit they were made at (runs): {made}. A run file is "
-            "reused until it is deleted: after a change, delete the runs it affects and re-run the suite.", ""]
+            "reused until it is deleted: after a change, delete the runs it affects and re-run the suite." + dirty, ""]
 
 
 def main_cli(suite: str, policies: list[str] | None, out: str, workers: int) -> int:

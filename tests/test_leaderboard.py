@@ -24,8 +24,9 @@ def test_second_run_recomputes_nothing_and_tables_rank(tiny_suite, tmp_path):
     assert run["suite"] == {"name": "tiny", "version": 7, "condition": "flat-S1"} and "versions" in run
     table = (tmp_path / "leaderboard.md").read_text()
     assert table.count("`pd`") == 1
-    # the table names the commit its run files were made at (2 runs, one commit or "unknown" outside git)
-    assert f"`{(run['git_commit'] or 'unknown')[:10]}` (2)" in table.split("## Provenance")[1]
+    # the table names the commit its run files were made at (2 runs, one commit or "unknown" outside git;
+    # "+dirty" when the code had uncommitted changes)
+    assert f"`{lb.short_commit(run['git_commit'])}` (2)" in table.split("## Provenance")[1]
     page = (tmp_path / "leaderboard.html").read_text()
     assert page.count('<span title="pd">pd</span>') == 1 and page.count('<span title="passive">passive</span>') == 1
     import re
