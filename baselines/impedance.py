@@ -70,16 +70,23 @@ OSL_PUBLISHED = ImpedanceFSMConfig(
 
 TUNED = ImpedanceFSMConfig(
     knee=(JointImpedance(1550.3, 30.0, 3.0), JointImpedance(664.8, 30.0, 28.4),
-          JointImpedance(181.8, 12.0, 51.6), JointImpedance(150.8, 12.0, 8.2)),
+          JointImpedance(181.8, 12.0, 51.6), JointImpedance(250.0, 12.0, 3.0)),
     ankle=(JointImpedance(291.2, 10.0, 3.7), JointImpedance(297.9, 10.0, -8.9),
            JointImpedance(80.9, 6.0, 13.0), JointImpedance(80.9, 6.0, -0.2)),
 )
-"""The same machine and thresholds, stiffnesses/equilibria tuned for our model in two stages:
+"""The same machine and thresholds, stiffnesses/equilibria tuned for our model in three stages:
 ``python scripts/tune_impedance_fsm.py --samples 80 --seed 0`` (random search over the script's
-ranges; S1, training seeds 100–102, 20 strides) and ``--samples 40 --seed 1 --subjects S1,S2
---strides 30 --around <best of stage 1>`` (±20 % refinement on both subjects); ranked by strides
-walked, then knee + ankle RMSE; dampings fixed at the `pd` baseline's per-domain values. Stiffer than published: the AMPRO3-like device and a 66–75 kg user
-need a stance knee of ≈ 1300 N·m/rad (published ≈ 99: the knee buckles, see results/)."""
+ranges; S1, training seeds 100–102, 20 strides), ``--samples 40 --seed 1 --subjects S1,S2
+--strides 30 --around <best of stage 1>`` (±20 % refinement on both subjects), both ranked by strides
+walked, then knee + ankle RMSE; and a third stage against over-speed (the diagnosed cause of the S2
+falls: the walker at 1.55–2.4 m/s lands on a bent knee): one- and two-parameter changes of the
+push-off and late-swing parameters, ``--around <stage 2> --candidates '[...]' --subjects S1,S2
+--strides 100 --rank speed --train-seeds 100,…,107`` (16 training episodes, ranked by strides, then the
+deviation from the target speed). Stage 3 changed state 4's knee (late swing) from 150.8 N·m/rad at
+8.2° to 250 N·m/rad at 3°: 16/16 training episodes walked 100 strides (stage 2: 96.0 strides on
+average), speed deviation 0.163 (0.240). Dampings fixed at the `pd` baseline's per-domain values.
+Stiffer than published: the AMPRO3-like device and a 66–75 kg user need a stance knee of
+≈ 1300 N·m/rad (published ≈ 99: the knee buckles, see results/)."""
 
 
 class ImpedanceFSMPolicy:

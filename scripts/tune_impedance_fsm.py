@@ -5,10 +5,16 @@ and equilibrium angles per state are drawn from the ranges below (dampings fixed
 baseline's per-domain values), each candidate is run on S1 *training* seeds (100–102, never the
 evaluation seeds 0–4) for up to 20 strides, and ranked by (mean strides walked, −knee/ankle RMSE).
 ``--around`` refines around a found configuration (relative perturbations), optionally on both
-subjects and more strides.
+subjects and more strides. ``--rank speed`` ranks by strides, then by the mean relative deviation
+from each subject's target speed (the over-propulsion of a push-off that is too strong), instead of RMSE.
 
     python scripts/tune_impedance_fsm.py [--samples 80] [--seed 0] [--workers 2]
     python scripts/tune_impedance_fsm.py --around '{...best...}' --subjects S1,S2 --strides 30
+    python scripts/tune_impedance_fsm.py --around '{...}' --subjects S1,S2 --strides 100 --rank speed
+    python scripts/tune_impedance_fsm.py --around '{...}' --candidates '[{"knee_k4": 250.0}, ...]' ...
+
+``--candidates`` evaluates named changes of the ``--around`` configuration (each a dict of overrides;
+the unchanged configuration is evaluated too) instead of random samples.
 """
 
 from __future__ import annotations
@@ -50,22 +56,26 @@ def config_from(p: dict):
     return replace(OSL_PUBLISHED, knee=knee, ankle=ankle)
 
 
-def score(job: tuple[dict, tuple[str, ...], int]) -> tuple[float, float, dict]:
+def score(job: tuple[dict, tuple[str, ...], int, tuple[int, ...]]) -> tuple[float, float, float, dict]:
+    """(mean strides, mean knee + ankle RMSE, mean |speed − target| / target, parameters) of a candidate."""
     import gymnasium as gym
 
     import prosthenv  # noqa: F401
     from prosthenv.baselines.impedance import ImpedanceFSMPolicy
     from prosthenv.evaluate import run_episode
 
-    p, subjects, max_strides = job
-    recs = []
+    p, subjects, max_strides, seeds = job
+    recs, dev = [], []
     for subject in subjects:
         env = gym.make("prosthenv/TransfemoralWalk-v0", subject=subject, max_strides=max_strides)
         pol = ImpedanceFSMPolicy(env, config_from(p))
-        recs += [run_episode(env, pol, s) for s in TRAIN_SEEDS]
+        target = float(env.unwrapped.reference.speed)
+        for s in seeds:
+            recs.append(run_episode(env, pol, s))
+            dev.append(abs((recs[-1]["speed_mps"] or 0.0) - target) / target)
     strides = float(np.mean([r["strides"] for r in recs]))
     rmse = float(np.mean([(r["rmse"]["knee"]["all"] or 1.0) + (r["rmse"]["ankle"]["all"] or 1.0) for r in recs]))
-    return strides, rmse, p
+    return strides, rmse, float(np.mean(dev)), p
 
 
 def main() -> None:
@@ -78,20 +88,36 @@ def main() -> None:
     ap.add_argument("--around", type=json.loads, default=None,
                     help="refine: sample within ±spread (relative) of this parameter dict instead of RANGES")
     ap.add_argument("--spread", type=float, default=0.2)
+    ap.add_argument("--candidates", type=json.loads, default=None,
+                    help="JSON list of parameter overrides of --around to evaluate (instead of random samples)")
+    ap.add_argument("--train-seeds", default=",".join(map(str, TRAIN_SEEDS)),
+                    help="comma-separated training seeds (keep them disjoint from the benchmark's 0–19)")
+    ap.add_argument("--rank", choices=("rmse", "speed"), default="rmse",
+                    help="tie-break after strides walked: knee + ankle RMSE, or deviation from the target speed")
     args = ap.parse_args()
     rng = np.random.default_rng(args.seed)
-    if args.around is None:
+    if args.candidates is not None:
+        if args.around is None:
+            raise ValueError("--candidates are overrides of the --around configuration; give --around")
+        unknown = {k for c in args.candidates for k in c} - set(RANGES)
+        if unknown:
+            raise ValueError(f"unknown parameters {sorted(unknown)}; known: {sorted(RANGES)}")
+        cands = [dict(args.around)] + [{**args.around, **c} for c in args.candidates]
+    elif args.around is None:
         cands = [{k: round(float(rng.uniform(lo, hi)), 1) for k, (lo, hi) in RANGES.items()} for _ in range(args.samples)]
     else:
         c0 = args.around
         cands = [c0] + [{k: round(float(v + rng.uniform(-args.spread, args.spread) * max(abs(v), 5.0)), 1)
                          for k, v in c0.items()} for _ in range(args.samples - 1)]
     subjects = tuple(args.subjects.split(","))
+    seeds = tuple(int(x) for x in args.train_seeds.split(","))
+    if any(0 <= x < 20 for x in seeds):
+        raise ValueError(f"training seeds {seeds} overlap the benchmark seeds 0–19")
     with mp.Pool(args.workers) as pool:
-        results = pool.map(score, [(c, subjects, args.strides) for c in cands])
-    results.sort(key=lambda r: (-r[0], r[1]))
-    for s, e, p in results[:5]:
-        print(f"strides {s:5.1f}  rmse(knee+ankle) {e:.3f}  {json.dumps(p)}")
+        results = pool.map(score, [(c, subjects, args.strides, seeds) for c in cands])
+    results.sort(key=lambda r: (-r[0], r[1] if args.rank == "rmse" else r[2]))
+    for s, e, dv, p in results[:5 if args.candidates is None else len(results)]:
+        print(f"strides {s:5.1f}  rmse(knee+ankle) {e:.3f}  speed deviation {dv:.3f}  {json.dumps(p)}")
 
 
 if __name__ == "__main__":
