@@ -200,7 +200,8 @@ def main(argv: list[str] | None = None) -> int:
                                            "write OUT/leaderboard.md/.json and one JSON per run")
     p.add_argument("--suite", default="quick", help="suite name (see `prosthenv list`)")
     p.add_argument("--policies", default="", help="comma-separated policy names (default: all registered)")
-    p.add_argument("--out", default="results", help="output folder")
+    p.add_argument("--out", default="", help="output folder (default: results/, or results/quick/ for the quick "
+                                             "suite, which would otherwise overwrite the full suite's tables)")
     p.add_argument("--workers", type=int, default=2, help="parallel processes")
     p.set_defaults(func=_cmd_leaderboard)
     p = sub.add_parser("train", help="train an SB3 agent (hyper-parameters: agents/hyperparams/<algo>.yml), "

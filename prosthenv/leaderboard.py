@@ -40,7 +40,9 @@ TRANSTIBIAL_CONDITIONS = {
     "tt-sea-S1": {"env_id": _TT, "env_kwargs": {"subject": "S1", "sea": True}},
 }
 SUITES: dict[str, dict[str, Any]] = {
-    "quick": {"version": 2, "episodes": 3, "seed": 0, "strides": 20, "conditions": FLAT_CONDITIONS,
+    # quick shares full's condition names (and so its plot files): its own default folder keeps a plain
+    # `prosthenv leaderboard` from overwriting the committed reference tables in results/.
+    "quick": {"version": 2, "out": "results/quick", "episodes": 3, "seed": 0, "strides": 20, "conditions": FLAT_CONDITIONS,
               "description": "flat ground, S1 and S2, 3 episodes of at most 20 strides (about a minute on 2 cores)"},
     "full": {"version": 2, "episodes": 5, "seed": 0, "strides": 100, "conditions": FLAT_CONDITIONS,
              "description": "flat ground, S1 and S2, 5 episodes of at most 100 strides (the reference leaderboard)"},
@@ -52,7 +54,13 @@ SUITES: dict[str, dict[str, Any]] = {
     "terrain": {"version": 1, "stem": "leaderboard_terrain", "episodes": 3, "seed": 0, "strides": 20, "conditions": TERRAIN_CONDITIONS,
                 "description": "S1 on ±2 cm rough ground, ±3° ramps, grass and sidewalk; 3 episodes of at most 20 strides"},
 }
-"""Suites as data. Bump ``version`` whenever a suite's content changes (old runs are then redone)."""
+"""Suites as data. Bump ``version`` whenever a suite's content changes (old runs are then redone).
+``out``: the suite's default output folder (default ``results``)."""
+
+
+def default_out(suite: str) -> str:
+    """Where ``prosthenv leaderboard --suite SUITE`` writes without ``--out``."""
+    return SUITES[suite].get("out", "results")
 
 
 
@@ -265,7 +273,8 @@ def provenance(board: dict) -> list[str]:
             "reused until it is deleted: after a change, delete the runs it affects and re-run the suite." + dirty, ""]
 
 
-def main_cli(suite: str, policies: list[str] | None, out: str, workers: int) -> int:
+def main_cli(suite: str, policies: list[str] | None, out: str | None, workers: int) -> int:
+    """``prosthenv leaderboard``; ``out`` empty or None: the suite's :func:`default_out`."""
     from prosthenv.baselines import is_policy, list_policies, policy_choices
 
     policies = policies or list_policies()
@@ -276,6 +285,7 @@ def main_cli(suite: str, policies: list[str] | None, out: str, workers: int) -> 
     if suite not in SUITES:
         print(f"error: unknown suite {suite!r}; allowed: {', '.join(sorted(SUITES))}", file=sys.stderr)
         return 2
+    out = out or default_out(suite)
     try:
         run_suite(suite, policies, out, workers, log=lambda m: print(m, flush=True))
     except KeyboardInterrupt:

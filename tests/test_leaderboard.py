@@ -59,3 +59,14 @@ def test_policies_run_only_on_envs_they_support(monkeypatch, tmp_path):
     board = lb.run_suite("tiny-tt", ["adc", "pd", "rmraic"], str(tmp_path), workers=1, log=lambda m: None)
     assert sorted(r["policy"] for r in board["conditions"]["tt"]) == ["pd", "rmraic"]
     assert [r["policy"] for r in board["conditions"]["tt-sea"]] == ["rmraic"]
+
+
+def test_suites_sharing_condition_names_write_to_different_default_folders():
+    # the per-condition plots are named by condition: two suites with the same conditions in one folder
+    # would overwrite each other's (a plain `prosthenv leaderboard` runs quick, not the reference full suite)
+    names = sorted(lb.SUITES)
+    for i, a in enumerate(names):
+        for b in names[i + 1:]:
+            if set(lb.SUITES[a]["conditions"]) & set(lb.SUITES[b]["conditions"]):
+                assert lb.default_out(a) != lb.default_out(b), (a, b)
+    assert lb.default_out("full") == "results"
