@@ -37,7 +37,7 @@ def _cmd_leaderboard(args: argparse.Namespace) -> int:
     from prosthenv.leaderboard import main_cli
 
     policies = [p for p in args.policies.split(",") if p] or None
-    return main_cli(args.suite, policies, args.out, args.workers)
+    return main_cli(args.suite, policies, args.out, args.workers, args.rerun_stale)
 
 
 def _cmd_train(args: argparse.Namespace) -> int:
@@ -203,6 +203,8 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--out", default="", help="output folder (default: results/, or results/quick/ for the quick "
                                              "suite, which would otherwise overwrite the full suite's tables)")
     p.add_argument("--workers", type=int, default=2, help="parallel processes")
+    p.add_argument("--rerun-stale", action="store_true",
+                   help="also re-run runs made by other code (another code fingerprint, or none recorded)")
     p.set_defaults(func=_cmd_leaderboard)
     p = sub.add_parser("train", help="train an SB3 agent (hyper-parameters: agents/hyperparams/<algo>.yml), "
                                      "save DIR/model.zip and evaluate it")

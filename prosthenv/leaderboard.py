@@ -5,7 +5,9 @@ A *suite* lists conditions (env id + kwargs), episodes, the first seed and the s
 :func:`prosthenv.evaluate.evaluate` document plus provenance: suite name/version, git commit) to
 ``OUT/runs/<suite>/<policy>__<condition>.json`` — atomically (temp file + rename), so an
 interrupted leaderboard loses only the runs in flight, and a rerun skips every run whose file
-exists with the same suite version. ``OUT/leaderboard.json``, ``OUT/leaderboard.md`` (ranked
+exists with the same suite version. Every run records the :func:`~prosthenv.fingerprint.code_fingerprint`
+of the code that made it; the tables' provenance section names the runs made with other code, and
+``rerun_stale`` (CLI ``--rerun-stale``) re-runs them. ``OUT/leaderboard.json``, ``OUT/leaderboard.md`` (ranked
 tables per condition: fall rate ↑, then knee + ankle RMSE ↑), ``OUT/leaderboard.html`` and the
 plots in ``OUT/plots/`` (:mod:`prosthenv.report`) are rebuilt from the run files.
 """
@@ -20,6 +22,8 @@ import sys
 import time
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from typing import Any
+
+from prosthenv.fingerprint import code_fingerprint
 
 FLAT_CONDITIONS = {
     "flat-S1": {"env_id": "prosthenv/TransfemoralWalk-v0", "env_kwargs": {"subject": "S1"}},
@@ -120,17 +124,20 @@ def policy_fingerprint(policy: str) -> str | None:
     return h.hexdigest()
 
 
-def _done(path: str, version: int, fingerprint: str | None = None) -> bool:
+def _done(path: str, version: int, fingerprint: str | None = None, code: str | None = None) -> bool:
+    """Whether the run file exists for this suite version and agent files (and, with ``code``, was made
+    by code with that fingerprint)."""
     try:
         with open(path) as f:
             doc = json.load(f)
     except (OSError, json.JSONDecodeError):
         return False
-    return doc.get("suite", {}).get("version") == version and doc.get("policy_fingerprint") == fingerprint
+    return (doc.get("suite", {}).get("version") == version and doc.get("policy_fingerprint") == fingerprint
+            and (code is None or doc.get("code_fingerprint") == code))
 
 
-def _run_one(job: tuple[str, str, str, dict, str, str | None, str | None]) -> tuple[str, str, float]:
-    suite_name, policy, condition, spec, path, commit, fingerprint = job
+def _run_one(job: tuple[str, str, str, dict, str, str | None, str | None, str]) -> tuple[str, str, float]:
+    suite_name, policy, condition, spec, path, commit, fingerprint, code = job
     from prosthenv.evaluate import evaluate
 
     suite = SUITES[suite_name]
@@ -140,6 +147,7 @@ def _run_one(job: tuple[str, str, str, dict, str, str | None, str | None]) -> tu
     doc["suite"] = {"name": suite_name, "version": suite["version"], "condition": condition}
     doc["git_commit"] = commit
     doc["policy_fingerprint"] = fingerprint
+    doc["code_fingerprint"] = code
     doc["wall_time_s"] = time.perf_counter() - t0
     os.makedirs(os.path.dirname(path), exist_ok=True)
     tmp = f"{path}.tmp{os.getpid()}"
@@ -150,14 +158,15 @@ def _run_one(job: tuple[str, str, str, dict, str, str | None, str | None]) -> tu
 
 
 def run_suite(suite_name: str, policies: list[str], out: str = "results", workers: int = 2,
-              log=print) -> dict:
-    """Run every missing (policy, condition) run of ``suite_name`` in parallel, then rebuild the tables."""
+              log=print, rerun_stale: bool = False) -> dict:
+    """Run every missing (policy, condition) run of ``suite_name`` in parallel — with ``rerun_stale`` also
+    every run made by other code (another code fingerprint, or none recorded) — then rebuild the tables."""
     if suite_name not in SUITES:
         raise ValueError(f"unknown suite {suite_name!r}; allowed: {sorted(SUITES)}")
     suite = SUITES[suite_name]
     from prosthenv.baselines import supports
 
-    commit = git_commit()
+    commit, code = git_commit(), code_fingerprint()
     jobs, skipped = [], 0
     fingerprints = {p: policy_fingerprint(p) for p in policies}
     for policy in policies:
@@ -166,10 +175,10 @@ def run_suite(suite_name: str, policies: list[str], out: str = "results", worker
             if not supports(policy, spec["env_id"], spec["env_kwargs"]):
                 continue  # e.g. a knee–ankle controller on the ankle-only transtibial id
             path = run_path(out, suite_name, policy, condition)
-            if _done(path, suite["version"], fingerprint):
+            if _done(path, suite["version"], fingerprint, code if rerun_stale else None):
                 skipped += 1
             else:
-                jobs.append((suite_name, policy, condition, spec, path, commit, fingerprint))
+                jobs.append((suite_name, policy, condition, spec, path, commit, fingerprint, code))
     total = len(jobs) + skipped
     log(f"suite {suite_name} v{suite['version']}: {total} runs, {skipped} already done, {len(jobs)} to run "
         f"on {workers} worker(s)")
@@ -207,6 +216,7 @@ def write_tables(suite_name: str, policies: list[str], out: str, fingerprints: d
 
     suite = SUITES[suite_name]
     board: dict[str, Any] = {"suite": suite_name, "version": suite["version"], "description": suite["description"],
+                             "code_fingerprint": code_fingerprint(),
                              "conditions": {}}
     docs: dict[str, dict[str, dict]] = {}
     if fingerprints is None:
@@ -221,7 +231,8 @@ def write_tables(suite_name: str, policies: list[str], out: str, fingerprints: d
                 doc = json.load(f)
             docs[condition][policy] = doc
             rows.append({"policy": policy, **doc["summary"], "target_speed_mps": doc["target_speed_mps"],
-                         "run": os.path.relpath(path, out), "git_commit": doc.get("git_commit")})
+                         "run": os.path.relpath(path, out), "git_commit": doc.get("git_commit"),
+                         "code_fingerprint": doc.get("code_fingerprint")})
         rows.sort(key=lambda r: _score(r))
         board["conditions"][condition] = rows
     stem = suite.get("stem", "leaderboard")  # suites sharing an output folder keep their own tables
@@ -257,23 +268,44 @@ def markdown(board: dict) -> str:
 
 
 def provenance(board: dict) -> list[str]:
-    """Markdown lines naming the commits the table's run files were made at (runs are reused until their
-    file is deleted, so a table can mix code versions: re-run what a change touches)."""
+    """Markdown lines naming the commits the table's run files were made at, and the runs made by other
+    code than the current (runs are reused until their file is deleted or ``--rerun-stale`` is given, so a
+    table can mix code versions)."""
     counts: dict[str, int] = {}
-    for rows in board["conditions"].values():
+    stale: list[str] = []
+    unknown = total = 0
+    current = board.get("code_fingerprint")
+    for condition, rows in board["conditions"].items():
         for r in rows:
             key = short_commit(r.get("git_commit"))
             counts[key] = counts.get(key, 0) + 1
+            total += 1
+            fp = r.get("code_fingerprint")
+            if fp is None:
+                unknown += 1
+            elif fp != current:
+                stale.append(f"`{r['policy']}` on {condition}")
     if not counts:
         return []
     made = ", ".join(f"`{c}` ({n})" for c, n in sorted(counts.items(), key=lambda kv: -kv[1]))
     dirty = (" `+dirty`: made with uncommitted changes to the code, not reproducible from the commit alone."
              if any(c.endswith("+dirty") for c in counts) else "")
+    same = total - unknown - len(stale)
+    code = (f"Code fingerprint (`prosthenv/fingerprint.py`: the package's code without its docs, its data and "
+            f"the simulator / solver versions) of this build: `{(current or 'unknown')[:10]}`; {same} of {total} "
+            f"runs were made by that code")
+    if stale:
+        code += f", {len(stale)} by other code ({', '.join(stale[:8])}{', …' if len(stale) > 8 else ''})"
+    if unknown:
+        code += f", {unknown} before fingerprints were recorded (unknown code)"
+    code += "." + (f" `prosthenv leaderboard --suite {board['suite']} --rerun-stale` re-runs the others."
+                   if same < total else "")
     return ["## Provenance", "", f"Run files by the commit they were made at (runs): {made}. A run file is "
-            "reused until it is deleted: after a change, delete the runs it affects and re-run the suite." + dirty, ""]
+            "reused until it is deleted: after a change, delete the runs it affects and re-run the suite." + dirty,
+            "", code, ""]
 
 
-def main_cli(suite: str, policies: list[str] | None, out: str | None, workers: int) -> int:
+def main_cli(suite: str, policies: list[str] | None, out: str | None, workers: int, rerun_stale: bool = False) -> int:
     """``prosthenv leaderboard``; ``out`` empty or None: the suite's :func:`default_out`."""
     from prosthenv.baselines import is_policy, list_policies, policy_choices
 
@@ -287,7 +319,7 @@ def main_cli(suite: str, policies: list[str] | None, out: str | None, workers: i
         return 2
     out = out or default_out(suite)
     try:
-        run_suite(suite, policies, out, workers, log=lambda m: print(m, flush=True))
+        run_suite(suite, policies, out, workers, log=lambda m: print(m, flush=True), rerun_stale=rerun_stale)
     except KeyboardInterrupt:
         print("interrupted: finished runs are kept; rerun the same command to resume", file=sys.stderr)
         return 130

@@ -70,3 +70,32 @@ def test_suites_sharing_condition_names_write_to_different_default_folders():
             if set(lb.SUITES[a]["conditions"]) & set(lb.SUITES[b]["conditions"]):
                 assert lb.default_out(a) != lb.default_out(b), (a, b)
     assert lb.default_out("full") == "results"
+
+
+def test_runs_made_by_other_code_are_reported_and_rerun_on_request(tiny_suite, tmp_path):
+    from prosthenv.fingerprint import code_fingerprint
+
+    lb.run_suite(tiny_suite, ["pd"], str(tmp_path), workers=1, log=lambda m: None)
+    path = tmp_path / "runs" / "tiny" / "pd__flat-S1.json"
+    run = json.loads(path.read_text())
+    assert run["code_fingerprint"] == code_fingerprint()
+    assert "1 of 1 runs were made by that code." in (tmp_path / "leaderboard.md").read_text()
+    run["code_fingerprint"] = "0" * 64  # as if an older version of the code had made it
+    path.write_text(json.dumps(run))
+    logs = []
+    lb.run_suite(tiny_suite, ["pd"], str(tmp_path), workers=1, log=logs.append)  # reused, but reported
+    assert any("nothing to recompute" in m for m in logs)
+    assert "1 by other code (`pd` on flat-S1)" in (tmp_path / "leaderboard.md").read_text()
+    logs.clear()
+    lb.run_suite(tiny_suite, ["pd"], str(tmp_path), workers=1, log=logs.append, rerun_stale=True)
+    assert any("1 to run" in m for m in logs)
+    assert json.loads(path.read_text())["code_fingerprint"] == code_fingerprint()
+
+
+def test_documentation_edits_do_not_change_the_code_fingerprint():
+    from prosthenv.fingerprint import source_digest
+
+    code = "def f(x):\n    return 2 * x\n"
+    documented = 'def f(x):\n    """Twice x (eq. 1)."""\n    # a comment\n    return 2 * x\n'
+    assert source_digest(code) == source_digest(documented)
+    assert source_digest(code) != source_digest("def f(x):\n    return 3 * x\n")
