@@ -244,11 +244,26 @@ def write_tables(suite_name: str, policies: list[str], out: str, fingerprints: d
     return board
 
 
+def regenerate_command(board: dict) -> str:
+    """The command that rebuilds this table: trained agents (``sb3:``) are not run by default, so a table
+    with agents names its policies."""
+    from prosthenv.baselines import SB3_PREFIX
+
+    cmd = f"prosthenv leaderboard --suite {board['suite']}"
+    agents = sorted({r["policy"] for rows in board["conditions"].values() for r in rows
+                     if r["policy"].startswith(SB3_PREFIX)})
+    if agents:
+        from prosthenv.baselines import list_policies
+
+        cmd += " --policies " + ",".join(list_policies() + agents)
+    return cmd
+
+
 def markdown(board: dict) -> str:
     fmt = lambda v, n=3: "–" if v is None else f"{v:.{n}f}"  # noqa: E731
     lines = [f"# Leaderboard — suite `{board['suite']}` v{board['version']}", "", board["description"], "",
              "Ranked by fall rate, then knee + ankle RMSE (all phases). RMSE in rad; definitions in "
-             "`prosthenv/metrics.py`. Regenerate: `prosthenv leaderboard --suite " + board["suite"] + "`.", ""]
+             f"`prosthenv/metrics.py`. Regenerate: `{regenerate_command(board)}`.", ""]
     for condition, rows in board["conditions"].items():
         lines += [f"## {condition}", "",
                   "| # | policy | fall rate | strides | RMSE knee | RMSE ankle | knee stance / swing | "
