@@ -13,7 +13,7 @@ from __future__ import annotations
 import ast
 import functools
 import hashlib
-import importlib
+import importlib.util
 import os
 
 #: Packages whose code and data enter the fingerprint.
@@ -46,7 +46,10 @@ def _package_files() -> list[tuple[str, str]]:
     their own folders, so no file is counted twice)."""
     files = []
     for name in PACKAGES:
-        root = os.path.dirname(importlib.import_module(name).__file__)
+        spec = importlib.util.find_spec(name)  # locates the package without importing it (agents: torch)
+        if spec is None or not spec.submodule_search_locations:
+            raise ImportError(f"cannot locate package {name!r} for the code fingerprint")
+        root = list(spec.submodule_search_locations)[0]
         for d, subdirs, names in os.walk(root):
             subdirs[:] = sorted(s for s in subdirs if s != "__pycache__" and not s.startswith("."))
             for n in names:
