@@ -54,7 +54,7 @@ def _package_files() -> list[tuple[str, str]]:
             subdirs[:] = sorted(s for s in subdirs if s != "__pycache__" and not s.startswith("."))
             for n in names:
                 key = f"{name}:{os.path.relpath(os.path.join(d, n), root)}"
-                if n.endswith((".py", ".csv", ".npz", ".json")) and key not in EXCLUDED:
+                if n.endswith((".py", ".csv")) and key not in EXCLUDED:  # code, and the shipped data (package-data: *.csv)
                     files.append((key, os.path.join(d, n)))
     return sorted(files)
 

@@ -67,7 +67,6 @@ def default_out(suite: str) -> str:
     return SUITES[suite].get("out", "results")
 
 
-
 #: Paths whose uncommitted edits change what a run computes (a run made with such edits is "+dirty").
 CODE_PATHS = ("prosthenv", "baselines", "agents", "pyproject.toml")
 
@@ -316,8 +315,7 @@ def provenance(board: dict) -> list[str]:
     code += "." + (f" `prosthenv leaderboard --suite {board['suite']} --rerun-stale` re-runs the others."
                    if same < total else "")
     return ["## Provenance", "", f"Run files by the commit they were made at (runs): {made}. A run file is "
-            "reused until it is deleted: after a change, delete the runs it affects and re-run the suite." + dirty,
-            "", code, ""]
+            "reused until it is deleted or re-run with `--rerun-stale`." + dirty, "", code, ""]
 
 
 def main_cli(suite: str, policies: list[str] | None, out: str | None, workers: int, rerun_stale: bool = False) -> int:
