@@ -52,7 +52,7 @@ No external forces, welds or kinematic playback.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, fields, replace
 
 import mujoco
 import numpy as np
@@ -138,6 +138,21 @@ class HumanConfig:
     clock: str = "progression"
     min_rate: float = 0.6
     max_rate: float = 1.5
+
+
+def parse_human_config(value: "HumanConfig | dict | None") -> "HumanConfig | None":
+    """The env's ``human_config`` kwarg: None (defaults), a :class:`HumanConfig`, or a dict of
+    overrides of the defaults (JSON-friendly, e.g. ``{"fp_kv": 0.4}`` from ``--env-kwargs``; lists
+    become tuples). Unknown keys are an error that lists the allowed ones."""
+    if value is None or isinstance(value, HumanConfig):
+        return value
+    if not isinstance(value, dict):
+        raise TypeError(f"human_config must be a HumanConfig, a dict of overrides or None, got {type(value).__name__}")
+    allowed = {f.name for f in fields(HumanConfig)}
+    unknown = sorted(set(value) - allowed)
+    if unknown:
+        raise ValueError(f"unknown human_config keys {unknown}; allowed: {sorted(allowed)}")
+    return replace(HumanConfig(), **{k: tuple(v) if isinstance(v, list) else v for k, v in value.items()})
 
 
 class VirtualHuman:

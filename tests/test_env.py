@@ -83,6 +83,22 @@ def test_bad_kwargs():
         gym.make("prosthenv/TransfemoralWalk-v0", human_hz=75)
 
 
+def test_human_config_as_json_overrides(make_env):
+    """``human_config`` as a dict of overrides (what ``--env-kwargs`` JSON gives) is the same human as
+    the dataclass, a changed gain changes the walk, and an unknown key is a clear error."""
+    from prosthenv.human import HumanConfig
+
+    as_dict = _rollout(make_env(human_config={"fp_kv": 0.4, "clearance": [0.08, 0.15, 0.08]}), seed=0)
+    as_obj = _rollout(make_env(human_config=HumanConfig(fp_kv=0.4)), seed=0)
+    assert np.array_equal(as_dict, as_obj)
+    default = _rollout(make_env(), seed=0)
+    assert not np.array_equal(as_dict[: len(default)], default[: len(as_dict)])
+    with pytest.raises(ValueError, match="unknown human_config keys.*fp_kv"):
+        make_env(human_config={"fp_gain": 0.4})
+    with pytest.raises(TypeError, match="human_config"):
+        make_env(human_config=0.4)
+
+
 def test_reward_terms_in_info(make_env):
     env = make_env()
     obs, _ = env.reset(seed=0)

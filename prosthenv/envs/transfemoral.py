@@ -71,7 +71,9 @@ simulated one), ``sensors`` ("ideal" | "realistic" | dict, :mod:`prosthenv.senso
 the ramp ground angle, and the sound leg's step mode and rise — :data:`prosthenv.envs.observation.INTENT_FIELDS`),
 ``disturbance`` (dict, :mod:`prosthenv.disturbance`: pushes on the torso at every prosthesis toe-off
 and an obstacle appearing at every prosthesis heel strike — Azimi et al. 2019's protocol; or
-horizontal pushes at random times, a seeded domain randomisation for training agents).
+horizontal pushes at random times, a seeded domain randomisation for training agents),
+``human_config`` (a :class:`prosthenv.human.HumanConfig` or a dict of overrides of its defaults, e.g.
+``{"fp_kv": 0.4}`` — the virtual human's gains; every published number uses the defaults).
 
 Terrain: the observation's reference fields stay the *level* reference (a device without intent
 recognition); ``info["desired"]`` — the RMSE target — is the terrain-appropriate reference
@@ -101,7 +103,7 @@ import numpy as np
 from prosthenv.adaptation import TerrainContext
 from prosthenv.disturbance import OBSTACLE_MAX_M, parse_disturbance
 from prosthenv.envs.observation import OBS_MODES, index
-from prosthenv.human import HumanConfig, VirtualHuman
+from prosthenv.human import HumanConfig, VirtualHuman, parse_human_config
 from prosthenv.initial import reference_state
 from prosthenv.params import CONTACT_RADIUS, Prosthesis, build_body, make_subject, random_subject
 from prosthenv.sensors import N_SENSOR, SensorModel
@@ -136,7 +138,7 @@ class TransfemoralWalkEnv(gym.Env):
                  human_hz: float = 100.0,
                  obs_mode: str = "prosthesis", reward_weights: dict | None = None, init_noise: float = 0.02,
                  render_mode: str | None = None, width: int = 640, height: int = 480,
-                 human_config: HumanConfig | None = None, terrain: str | dict | None = None,
+                 human_config: HumanConfig | dict | None = None, terrain: str | dict | None = None,
                  surface: str | dict | None = None, sensors: str | dict | None = None,
                  controller_subject: str | dict | None = None, disturbance: dict | None = None) -> None:
         if obs_mode not in self.OBS_MODES_ALLOWED:
@@ -164,7 +166,7 @@ class TransfemoralWalkEnv(gym.Env):
         self.surface = parse_surface(surface)
         self.disturbance = parse_disturbance(disturbance)
         self.random_subject = subject == "random"
-        self._speed_arg, self._human_config, self._physics_hz = speed, human_config, physics_hz
+        self._speed_arg, self._human_config, self._physics_hz = speed, parse_human_config(human_config), physics_hz
         self.n_substeps = int(round(ratio))
         self.dt = 1.0 / control_hz
         self.max_strides = max_strides
