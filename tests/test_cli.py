@@ -64,3 +64,17 @@ def test_render_writes_a_video(tmp_path):
     assert max(f.std() for f in frames) > 0  # not blank
     bad = _run("render", "--policy", "pd", "--out", str(tmp_path / "x.avi"))
     assert bad.returncode == 2 and ".mp4 or .gif" in bad.stderr
+
+
+def test_trace_episode_script_prints_the_end_of_a_fall():
+    """``scripts/trace_episode.py`` (diagnosis tool): the passive leg falls within a stride, and the trace
+    ends at the fall with one row per printed step."""
+    from pathlib import Path
+
+    script = Path(__file__).resolve().parents[1] / "scripts" / "trace_episode.py"
+    r = subprocess.run([sys.executable, str(script), "--policy", "passive", "--strides", "2", "--last", "0.2",
+                        "--every", "1"], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    lines = r.stdout.splitlines()
+    assert "fell: True" in lines[0] and lines[1].split()[:2] == ["t", "stride"]
+    assert 35 <= len(lines) - 2 <= 45  # 0.2 s at 200 Hz, every step
