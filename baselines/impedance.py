@@ -72,9 +72,9 @@ TUNED = ImpedanceFSMConfig(
     knee=(JointImpedance(1550.3, 30.0, 3.0), JointImpedance(664.8, 30.0, 28.4),
           JointImpedance(181.8, 12.0, 51.6), JointImpedance(250.0, 12.0, 3.0)),
     ankle=(JointImpedance(291.2, 10.0, 3.7), JointImpedance(297.9, 10.0, -8.9),
-           JointImpedance(80.9, 6.0, 13.0), JointImpedance(80.9, 6.0, -0.2)),
+           JointImpedance(80.9, 6.0, 18.0), JointImpedance(80.9, 6.0, -0.2)),
 )
-"""The same machine and thresholds, stiffnesses/equilibria tuned for our model in three stages:
+"""The same machine and thresholds, stiffnesses/equilibria tuned for our model in four stages:
 ``python scripts/tune_impedance_fsm.py --samples 80 --seed 0`` (random search over the script's
 ranges; S1, training seeds 100–102, 20 strides), ``--samples 40 --seed 1 --subjects S1,S2
 --strides 30 --around <best of stage 1>`` (±20 % refinement on both subjects), both ranked by strides
@@ -84,7 +84,11 @@ push-off and late-swing parameters, ``--around <stage 2> --candidates '[...]' --
 --strides 100 --rank speed --train-seeds 100,…,107`` (16 training episodes, ranked by strides, then the
 deviation from the target speed). Stage 3 changed state 4's knee (late swing) from 150.8 N·m/rad at
 8.2° to 250 N·m/rad at 3°: 16/16 training episodes walked 100 strides (stage 2: 96.0 strides on
-average), speed deviation 0.163 (0.240). Dampings fixed at the `pd` baseline's per-domain values.
+average), speed deviation 0.163 (0.240). Stage 4, against trips: the one S2 fall left was a toe drag in
+early swing at over-speed (results/STATUS.md), so candidates that lift the toe sooner were ranked by
+strides, then the mid-swing toe clearance (``--rank clearance``: 1st percentile over all swings) on
+S1 and S2 × training seeds 100–109 × 100 strides; the early-swing ankle equilibrium 13° → 18° won
+(20/20 episodes, clearance p1 19.6 mm vs 17.2). Dampings fixed at the `pd` baseline's per-domain values.
 Stiffer than published: the AMPRO3-like device and a 66–75 kg user need a stance knee of
 ≈ 1300 N·m/rad (published ≈ 99: the knee buckles, see results/)."""
 

@@ -6,7 +6,8 @@ baseline's per-domain values), each candidate is run on S1 *training* seeds (100
 evaluation seeds 0–4) for up to 20 strides, and ranked by (mean strides walked, −knee/ankle RMSE).
 ``--around`` refines around a found configuration (relative perturbations), optionally on both
 subjects and more strides. ``--rank speed`` ranks by strides, then by the mean relative deviation
-from each subject's target speed (the over-propulsion of a push-off that is too strong), instead of RMSE.
+from each subject's target speed (the over-propulsion of a push-off that is too strong), instead of RMSE;
+``--rank clearance`` by the mid-swing toe clearance (1st percentile over all swings: the trip margin).
 
     python scripts/tune_impedance_fsm.py [--samples 80] [--seed 0] [--workers 2]
     python scripts/tune_impedance_fsm.py --around '{...best...}' --subjects S1,S2 --strides 30
@@ -56,8 +57,41 @@ def config_from(p: dict):
     return replace(OSL_PUBLISHED, knee=knee, ankle=ankle)
 
 
-def score(job: tuple[dict, tuple[str, ...], int, tuple[int, ...]]) -> tuple[float, float, float, dict]:
-    """(mean strides, mean knee + ankle RMSE, mean |speed − target| / target, parameters) of a candidate."""
+class ToeClearance:
+    """Wraps a policy and records, per prosthesis swing, the prosthetic toe's lowest height above the
+    ground over the middle of the swing (15–75 % of its duration) — the trip margin. A toe that
+    drags in early swing (the impedance FSM's S2 fall, results/STATUS.md) shows as ≈ 0."""
+
+    WINDOW = (0.15, 0.75)
+
+    def __init__(self, policy, env) -> None:
+        self.policy, self.env = policy, env.unwrapped
+        self.minima: list[float] = []
+        self._swing: list[float] = []
+
+    def reset(self) -> None:
+        self._swing = []
+        self.policy.reset()
+
+    def predict(self, obs, **kw):
+        from prosthenv.params import CONTACT_RADIUS
+
+        u = self.env
+        if not u._contacts.active[2:].any():
+            x, z = u.sim.contact_point_pos()[3]
+            ground = u.terrain.height_at(float(x)) if u.terrain is not None else 0.0
+            self._swing.append(float(z) - CONTACT_RADIUS - ground)
+        elif self._swing:
+            n = len(self._swing)
+            if n > 20:  # a swing, not a flicker of the contact
+                self.minima.append(min(self._swing[int(self.WINDOW[0] * n):int(self.WINDOW[1] * n)]))
+            self._swing = []
+        return self.policy.predict(obs, **kw)
+
+
+def score(job: tuple[dict, tuple[str, ...], int, tuple[int, ...]]) -> tuple[float, float, float, float, dict]:
+    """(mean strides, mean knee + ankle RMSE, mean |speed − target| / target, 1st percentile of the
+    mid-swing toe clearance [m] over all swings, parameters) of a candidate."""
     import gymnasium as gym
 
     import prosthenv  # noqa: F401
@@ -65,17 +99,19 @@ def score(job: tuple[dict, tuple[str, ...], int, tuple[int, ...]]) -> tuple[floa
     from prosthenv.evaluate import run_episode
 
     p, subjects, max_strides, seeds = job
-    recs, dev = [], []
+    recs, dev, minima = [], [], []
     for subject in subjects:
         env = gym.make("prosthenv/TransfemoralWalk-v0", subject=subject, max_strides=max_strides)
-        pol = ImpedanceFSMPolicy(env, config_from(p))
+        pol = ToeClearance(ImpedanceFSMPolicy(env, config_from(p)), env)
         target = float(env.unwrapped.reference.speed)
         for s in seeds:
             recs.append(run_episode(env, pol, s))
             dev.append(abs((recs[-1]["speed_mps"] or 0.0) - target) / target)
+        minima += pol.minima
     strides = float(np.mean([r["strides"] for r in recs]))
     rmse = float(np.mean([(r["rmse"]["knee"]["all"] or 1.0) + (r["rmse"]["ankle"]["all"] or 1.0) for r in recs]))
-    return strides, rmse, float(np.mean(dev)), p
+    clearance = float(np.percentile(minima, 1)) if minima else 0.0
+    return strides, rmse, float(np.mean(dev)), clearance, p
 
 
 def main() -> None:
@@ -92,8 +128,9 @@ def main() -> None:
                     help="JSON list of parameter overrides of --around to evaluate (instead of random samples)")
     ap.add_argument("--train-seeds", default=",".join(map(str, TRAIN_SEEDS)),
                     help="comma-separated training seeds (keep them disjoint from the benchmark's 0–19)")
-    ap.add_argument("--rank", choices=("rmse", "speed"), default="rmse",
-                    help="tie-break after strides walked: knee + ankle RMSE, or deviation from the target speed")
+    ap.add_argument("--rank", choices=("rmse", "speed", "clearance"), default="rmse",
+                    help="tie-break after strides walked: knee + ankle RMSE, deviation from the target speed, "
+                         "or the mid-swing toe clearance (1st percentile, larger first)")
     args = ap.parse_args()
     rng = np.random.default_rng(args.seed)
     if args.candidates is not None:
@@ -115,9 +152,11 @@ def main() -> None:
         raise ValueError(f"training seeds {seeds} overlap the benchmark seeds 0–19")
     with mp.Pool(args.workers) as pool:
         results = pool.map(score, [(c, subjects, args.strides, seeds) for c in cands])
-    results.sort(key=lambda r: (-r[0], r[1] if args.rank == "rmse" else r[2]))
-    for s, e, dv, p in results[:5 if args.candidates is None else len(results)]:
-        print(f"strides {s:5.1f}  rmse(knee+ankle) {e:.3f}  speed deviation {dv:.3f}  {json.dumps(p)}")
+    tie = {"rmse": lambda r: r[1], "speed": lambda r: r[2], "clearance": lambda r: -r[3]}[args.rank]
+    results.sort(key=lambda r: (-r[0], tie(r)))
+    for s, e, dv, cl, p in results[:5 if args.candidates is None else len(results)]:
+        print(f"strides {s:5.1f}  rmse(knee+ankle) {e:.3f}  speed deviation {dv:.3f}  toe clearance p1 "
+              f"{1000 * cl:.1f} mm  {json.dumps(p)}")
 
 
 if __name__ == "__main__":
