@@ -246,14 +246,12 @@ def write_tables(suite_name: str, policies: list[str], out: str, fingerprints: d
 def regenerate_command(board: dict) -> str:
     """The command that rebuilds this table: trained agents (``sb3:``) are not run by default, so a table
     with agents names its policies."""
-    from prosthenv.baselines import SB3_PREFIX
+    from prosthenv.baselines import SB3_PREFIX, list_policies
 
     cmd = f"prosthenv leaderboard --suite {board['suite']}"
     agents = sorted({r["policy"] for rows in board["conditions"].values() for r in rows
                      if r["policy"].startswith(SB3_PREFIX)})
     if agents:
-        from prosthenv.baselines import list_policies
-
         cmd += " --policies " + ",".join(list_policies() + agents)
     return cmd
 

@@ -27,6 +27,12 @@ COLUMNS = ("t", "stride", "phase", "state", "contacts", "knee", "knee_d", "ankle
            "tau_ankle", "p_heel_z", "p_toe_z", "hip_vx", "hip_z")
 
 
+def prosthesis_foot_clearance(env) -> np.ndarray:
+    """Heights [m] of the prosthetic heel and toe contact spheres above the ground under each (0 in contact)."""
+    pts = env.sim.contact_point_pos()[2:]
+    return pts[:, 1] - CONTACT_RADIUS - env.terrain.height(pts[:, 0])
+
+
 def trace(policy: str, env_id: str, env_kwargs: dict, seed: int, strides: int) -> tuple[list[tuple], dict]:
     """Every control step of one episode as a row of :data:`COLUMNS`, and the last ``info``."""
     env = gym.make(env_id, **{**POLICY_ENV_KWARGS.get(policy, {}), **env_kwargs, "max_strides": strides})
@@ -40,13 +46,11 @@ def trace(policy: str, env_id: str, env_kwargs: dict, seed: int, strides: int) -
         while True:
             action, _ = pol.predict(obs)
             obs, _, term, trunc, info = env.step(action)
-            pts = u.sim.contact_point_pos()
-            ground = [u.terrain.height_at(float(x)) if u.terrain is not None else 0.0 for x in pts[2:, 0]]
+            heel_z, toe_z = prosthesis_foot_clearance(u)
             rows.append((info["time"], info["strides"], u.human.phase % 1.0, getattr(pol, "state", None),
                          "".join(str(int(c)) for c in u._contacts.active), *np.ravel(
                              [[info["actual"][j], info["desired"][j]] for j in range(2)]),
-                         *info["torque"], pts[2, 1] - CONTACT_RADIUS - ground[0], pts[3, 1] - CONTACT_RADIUS - ground[1],
-                         u.sim.qvel[0], u.sim.qpos[1]))
+                         *info["torque"], heel_z, toe_z, u.sim.qvel[0], u.sim.qpos[1]))
             if term or trunc:
                 return rows, info
     finally:

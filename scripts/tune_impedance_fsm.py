@@ -65,7 +65,10 @@ class ToeClearance:
     WINDOW = (0.15, 0.75)
 
     def __init__(self, policy, env) -> None:
+        from trace_episode import prosthesis_foot_clearance  # this folder's diagnosis tool
+
         self.policy, self.env = policy, env.unwrapped
+        self._clearance = prosthesis_foot_clearance
         self.minima: list[float] = []
         self._swing: list[float] = []
 
@@ -74,13 +77,9 @@ class ToeClearance:
         self.policy.reset()
 
     def predict(self, obs, **kw):
-        from prosthenv.params import CONTACT_RADIUS
-
         u = self.env
         if not u._contacts.active[2:].any():
-            x, z = u.sim.contact_point_pos()[3]
-            ground = u.terrain.height_at(float(x)) if u.terrain is not None else 0.0
-            self._swing.append(float(z) - CONTACT_RADIUS - ground)
+            self._swing.append(float(self._clearance(u)[1]))
         elif self._swing:
             n = len(self._swing)
             if n > 20:  # a swing, not a flicker of the contact
