@@ -17,8 +17,7 @@ except PackageNotFoundError:  # running from a source tree that is not installed
 PRESETS: dict[str, dict] = {
     "prosthenv/TransfemoralWalk-v0": {},
     # The thesis's hardware loop: 166 Hz control (physics 1 kHz / 6), insole 200 Hz + 5 ms, IMU 750 Hz.
-    "prosthenv/TransfemoralWalkRealistic-v0": {"sensors": "realistic", "control_hz": 1000.0 / 6,
-                                               "human_hz": 1000.0 / 12},
+    "prosthenv/TransfemoralWalkRealistic-v0": {"sensors": "realistic", "control_hz": 1000.0 / 6},
     "prosthenv/TransfemoralWalkRough-v0": {"terrain": {"type": "rough", "amplitude_m": 0.02}},
     "prosthenv/TransfemoralWalkSlope-v0": {"terrain": "slope"},
     "prosthenv/TransfemoralWalkStairs-v0": {"terrain": "stairs"},

@@ -1,6 +1,6 @@
 """The virtual human: a whole-body inverse-dynamics QP that drives the four human joints.
 
-At ``human_hz`` (env kwarg, 100 Hz by default; torques held in between) the human solves one QP
+At ``human_hz`` (env kwarg, the control rate by default; torques held in between) the human solves one QP
 (osqp, warm-started, fixed sparsity) for its joint torques τ_h (l_hip, l_knee, l_ankle, r_hip) and
 the x–z ground forces f at the four heel/toe points:
 

@@ -46,13 +46,13 @@ def test_adaptation_moves_the_estimate_only_for_adaptive_laws(make_env):
         assert np.allclose(pol.p_hat, 1.1 * pol.p_true)  # the deliberate 10 % initial error
         obs, _ = env.reset(seed=0)
         pol.reset()
-        for _ in range(300):
+        for _ in range(500):  # 2.5 s: RSAC adapts only once it leaves its boundary layer (step 348 here)
             a, _ = pol.predict(obs)
             obs, _, term, trunc, _ = env.step(a)
-            assert not term
+            assert not (term or trunc)
         moved = not np.allclose(pol.p_hat, pol.p0)
         assert moved == adapts, law
-        assert len(pol.param_log) == 30 and pol.param_log[-1][0] > pol.param_log[0][0]
+        assert len(pol.param_log) == 50 and pol.param_log[-1][0] > pol.param_log[0][0]
         pol.reset()
         assert np.allclose(pol.p_hat, pol.p0)
 

@@ -57,8 +57,9 @@ torques), ``dt`` (control period, s).
 ## Arguments (all ``gymnasium.make`` kwargs)
 ``subject`` ("S1", "S2" or a dict height/mass/sex), ``speed`` (m/s, default Froude-scaled ≈ 1.2),
 ``max_strides`` (100), ``max_time`` (s, default from the stride time), ``control_hz`` (200),
-``human_hz`` (100: the virtual human re-solves its QP at this rate and holds its torques in between —
-human motor control is slower than a device's control loop; must divide ``control_hz``),
+``human_hz`` (None = ``control_hz``: the virtual human re-solves its QP at this rate and holds its
+torques in between; a lower rate must divide ``control_hz`` — at 100 Hz, the default before, the
+10 ms hold made the walker fragile: ``results/STATUS.md``, "The human re-plans at the control rate"),
 ``physics_hz`` (1000), ``obs_mode`` ("prosthesis"|"full"), ``reward_weights`` (dict),
 ``init_noise`` (0.02: uniform initial-state perturbation scale), ``render_mode`` ("rgb_array"),
 ``width``/``height`` of renders,
@@ -135,7 +136,7 @@ class TransfemoralWalkEnv(gym.Env):
 
     def __init__(self, subject: str | dict = "S1", speed: float | None = None, max_strides: int = 100,
                  max_time: float | None = None, control_hz: float = 200.0, physics_hz: float = 1000.0,
-                 human_hz: float = 100.0,
+                 human_hz: float | None = None,
                  obs_mode: str = "prosthesis", reward_weights: dict | None = None, init_noise: float = 0.02,
                  render_mode: str | None = None, width: int = 640, height: int = 480,
                  human_config: HumanConfig | dict | None = None, terrain: str | dict | None = None,
@@ -148,6 +149,8 @@ class TransfemoralWalkEnv(gym.Env):
         ratio = physics_hz / control_hz
         if control_hz <= 0 or physics_hz <= 0 or abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
             raise ValueError(f"physics_hz ({physics_hz}) must be a positive integer multiple of control_hz ({control_hz})")
+        if human_hz is None:
+            human_hz = control_hz
         hratio = control_hz / human_hz if human_hz > 0 else 0.0
         if human_hz <= 0 or abs(hratio - round(hratio)) > 1e-9 or round(hratio) < 1:
             raise ValueError(f"control_hz ({control_hz}) must be a positive integer multiple of human_hz ({human_hz})")
