@@ -113,11 +113,18 @@ RSAC_STANCE_GAMMA = 100.0
 """RSAC adapts only outside its boundary layer, so a faster stance law does not drift: with 100 it
 walked S1 seeds 0–4 × 40 strides without a fall (knee 0.025 rad); with 1000, seed 1 fell at stride 28."""
 
+AIC_STANCE_GAMMA = 10000.0
+"""AIC's stance γ, re-tuned again with the 200 Hz human: its integral term drives the stance estimate
+further than ADC's, and at 1000 it diverged on some seeds (benchmark S1 seed 1: 3.55× the parameter error,
+a fall at stride 12). Chosen on training seeds only (S1, seeds 100–109 × 40 strides; falls / knee RMSE):
+γ 300 → 9/10, 1000 → 3/10 / 0.050, 3000 → 1/10 / 0.023, **10000 → 0/10 / 0.024**; the benchmark seeds
+were run once, afterwards (``results/STATUS.md``)."""
+
 #: A19 Table II, simulation column (stance, non-stance), stance γ of the adaptive laws re-tuned (above).
 LAWS: dict[str, AdaptiveConfig] = {
     "adc": AdaptiveConfig("adc", DomainGains(40.0, 40.0, STANCE_GAMMA), DomainGains(40.0, 40.0, 1000.0)),
     "rsac": AdaptiveConfig("rsac", DomainGains(40.0, 100.0, RSAC_STANCE_GAMMA, 2.0), DomainGains(40.0, 100.0, 1000.0, 2.0)),
-    "aic": AdaptiveConfig("aic", DomainGains(30.0, 40.0, STANCE_GAMMA), DomainGains(30.0, 40.0, 1000.0)),
+    "aic": AdaptiveConfig("aic", DomainGains(30.0, 40.0, AIC_STANCE_GAMMA), DomainGains(30.0, 40.0, 1000.0)),
     "rsc": AdaptiveConfig("rsc", DomainGains(50.0, 50.0, math.inf, 0.5), DomainGains(30.0, 30.0, math.inf, 0.5)),
     "rpc": AdaptiveConfig("rpc", DomainGains(30.0, 40.0), DomainGains(10.0, 20.0)),
 }
