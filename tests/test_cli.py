@@ -78,3 +78,18 @@ def test_trace_episode_script_prints_the_end_of_a_fall():
     lines = r.stdout.splitlines()
     assert "fell: True" in lines[0] and lines[1].split()[:2] == ["t", "stride"]
     assert 35 <= len(lines) - 2 <= 45  # 0.2 s at 200 Hz, every step
+
+
+def test_phase_consistency_script_compares_device_and_geometric_phase():
+    """``scripts/phase_consistency.py`` (diagnosis tool): one row per 0.05 bin of the stance phase, with the
+    geometric phase rising through stance, and the mean offset between the two phases."""
+    from pathlib import Path
+
+    script = Path(__file__).resolve().parents[1] / "scripts" / "phase_consistency.py"
+    r = subprocess.run([sys.executable, str(script), "--policy", "pd", "--strides", "4"], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    rows = [line.split("|")[1:-1] for line in r.stdout.splitlines() if line.startswith("| 0.")]
+    assert len(rows) >= 10
+    geo = [float(c[1]) for c in rows]
+    assert geo[-1] > geo[0] + 0.3 and all(b >= a for a, b in zip(geo, geo[1:]))  # monotone over the stance
+    assert "mean device − geometric phase:" in r.stdout
