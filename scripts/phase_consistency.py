@@ -20,12 +20,9 @@ import argparse
 import json
 import math
 
-import gymnasium as gym
 import numpy as np
 
-import prosthenv  # noqa: F401  (registers the envs)
-from prosthenv.baselines import POLICY_ENV_KWARGS, make_policy
-from trace_episode import prosthesis_foot_clearance
+from trace_episode import episode, prosthesis_foot_clearance
 
 BIN = 0.05
 
@@ -36,9 +33,9 @@ def hip_over_ankle(thigh: float, shank: float, pitch: float, knee: float) -> flo
 
 
 def geometric_phase_map(env) -> tuple[np.ndarray, np.ndarray]:
-    """(offsets, phases) over the reference stance, offsets made monotone for the inverse lookup."""
-    u = env.unwrapped
-    ref, g = u.reference, u.body_model.geometry
+    """(offsets, phases) over the reference stance of ``env`` (unwrapped), offsets made monotone for the
+    inverse lookup."""
+    ref, g = env.reference, env.body_model.geometry
     grid = np.linspace(0.0, ref.toe_off, 400)
     off = [hip_over_ankle(g["thigh"], g["shank"], ref.torso_lean - ref.leg_at(s)[0], ref.leg_at(s)[1]) for s in grid]
     return np.maximum.accumulate(np.asarray(off)), grid
@@ -46,28 +43,16 @@ def geometric_phase_map(env) -> tuple[np.ndarray, np.ndarray]:
 
 def measure(policy: str, env_id: str, env_kwargs: dict, seed: int, strides: int, skip: int) -> list[tuple]:
     """Per stance control step after ``skip`` strides: (device phase, geometric phase, toe down, toe height)."""
-    env = gym.make(env_id, **{**POLICY_ENV_KWARGS.get(policy, {}), **env_kwargs, "max_strides": strides})
-    try:
-        u = env.unwrapped
-        g = u.body_model.geometry
-        offsets, grid = geometric_phase_map(env)
-        pol = make_policy(policy, env)
-        obs, _ = env.reset(seed=seed)
-        if hasattr(pol, "reset"):
-            pol.reset()
-        rows = []
-        while True:
-            action, _ = pol.predict(obs)
-            obs, _, term, trunc, info = env.step(action)
-            if info["domain"] == "stance" and info["strides"] >= skip:
-                sensed = u._sensed  # what the device measures: IMU pitch (4), knee angle (0)
-                off = hip_over_ankle(g["thigh"], g["shank"], float(sensed[4]), float(sensed[0]))
-                toe_z = float(prosthesis_foot_clearance(u)[1])
-                rows.append((info["phase"], float(np.interp(off, offsets, grid)), bool(u._contacts.active[3]), toe_z))
-            if term or trunc:
-                return rows
-    finally:
-        env.close()
+    rows, phase_map = [], None
+    for u, _, info in episode(policy, env_id, env_kwargs, seed, strides):
+        if phase_map is None:
+            phase_map = geometric_phase_map(u)
+        if info["domain"] == "stance" and info["strides"] >= skip:
+            g, sensed = u.body_model.geometry, u._sensed  # the device measures IMU pitch (4), knee angle (0)
+            off = hip_over_ankle(g["thigh"], g["shank"], float(sensed[4]), float(sensed[0]))
+            toe_z = float(prosthesis_foot_clearance(u)[1])
+            rows.append((info["phase"], float(np.interp(off, *phase_map)), bool(u._contacts.active[3]), toe_z))
+    return rows
 
 
 def main() -> None:

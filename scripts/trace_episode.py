@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import argparse
 import json
+from collections.abc import Iterator
 
 import gymnasium as gym
 import numpy as np
@@ -33,8 +34,9 @@ def prosthesis_foot_clearance(env) -> np.ndarray:
     return pts[:, 1] - CONTACT_RADIUS - env.terrain.height(pts[:, 0])
 
 
-def trace(policy: str, env_id: str, env_kwargs: dict, seed: int, strides: int) -> tuple[list[tuple], dict]:
-    """Every control step of one episode as a row of :data:`COLUMNS`, and the last ``info``."""
+def episode(policy: str, env_id: str, env_kwargs: dict, seed: int, strides: int) -> Iterator[tuple]:
+    """Run one seeded episode of a registered policy; yield ``(env.unwrapped, policy, info)`` after every
+    control step (the env is closed when the episode ends)."""
     env = gym.make(env_id, **{**POLICY_ENV_KWARGS.get(policy, {}), **env_kwargs, "max_strides": strides})
     try:
         u = env.unwrapped
@@ -42,19 +44,26 @@ def trace(policy: str, env_id: str, env_kwargs: dict, seed: int, strides: int) -
         obs, _ = env.reset(seed=seed)
         if hasattr(pol, "reset"):
             pol.reset()
-        rows = []
         while True:
             action, _ = pol.predict(obs)
             obs, _, term, trunc, info = env.step(action)
-            heel_z, toe_z = prosthesis_foot_clearance(u)
-            rows.append((info["time"], info["strides"], u.human.phase % 1.0, getattr(pol, "state", None),
-                         "".join(str(int(c)) for c in u._contacts.active), *np.ravel(
-                             [[info["actual"][j], info["desired"][j]] for j in range(2)]),
-                         *info["torque"], heel_z, toe_z, u.sim.qvel[0], u.sim.qpos[1]))
+            yield u, pol, info
             if term or trunc:
-                return rows, info
+                return
     finally:
         env.close()
+
+
+def trace(policy: str, env_id: str, env_kwargs: dict, seed: int, strides: int) -> tuple[list[tuple], dict]:
+    """Every control step of one episode as a row of :data:`COLUMNS`, and the last ``info``."""
+    rows = []
+    for u, pol, info in episode(policy, env_id, env_kwargs, seed, strides):
+        heel_z, toe_z = prosthesis_foot_clearance(u)
+        rows.append((info["time"], info["strides"], u.human.phase % 1.0, getattr(pol, "state", None),
+                     "".join(str(int(c)) for c in u._contacts.active), *np.ravel(
+                         [[info["actual"][j], info["desired"][j]] for j in range(2)]),
+                     *info["torque"], heel_z, toe_z, u.sim.qvel[0], u.sim.qpos[1]))
+    return rows, info
 
 
 def _cell(v) -> str:
