@@ -22,7 +22,7 @@ from prosthenv.baselines.impedance import OSL_PUBLISHED, TUNED, ImpedanceFSMConf
 from prosthenv.baselines.passive import PassivePolicy
 from prosthenv.baselines.pd import PDConfig, PDPolicy
 from prosthenv.baselines.rmraic import RMRAIC_H19, RMRAICConfig, RMRAICPolicy
-from prosthenv.baselines.variable_impedance import VariableImpedancePolicy
+from prosthenv.baselines.variable_impedance import VI_TUNED, VariableImpedancePolicy
 
 _REGISTRY: dict[str, Callable[[gym.Env], Policy]] = {
     "passive": PassivePolicy,
@@ -36,7 +36,8 @@ for _v in IDCLFQP_VARIANTS:  # one implementation, configured: idclfqp-nosensor,
 _REGISTRY["idclfqp-oracle"] = OraclePolicy  # full-order upper bound; needs obs_mode="full"
 for _law in LAW_NAMES:  # Azimi et al. 2019: adc, rsac, aic and the rsc / rpc baselines (one implementation)
     _REGISTRY[_law] = make_adaptive(_law)
-_REGISTRY["vi"] = VariableImpedancePolicy
+_REGISTRY["vi"] = VariableImpedancePolicy  # A19's published eq. 40 numbers
+_REGISTRY["vi-tuned"] = lambda env: VariableImpedancePolicy(env, VI_TUNED)  # re-tuned on training seeds
 _REGISTRY["rmraic"] = RMRAICPolicy  # Heidarzadeh et al. 2019 (re-tuned); needs prosthenv/TranstibialWalk-v0
 _REGISTRY["rmraic-h19"] = lambda env: RMRAICPolicy(env, RMRAIC_H19)  # the published numbers
 

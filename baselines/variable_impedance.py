@@ -8,6 +8,14 @@ with A19's published values (their sign convention: k, b ≤ 0 is a restoring sp
     b   = (−21.0,    1.68,   2.82) N·m·s/rad      (the swing values are printed positive)
     q_e = (0.40,     1.0,    0.28) rad            (knee flexion +, as ours)
 
+``vi-tuned`` (:data:`VI_TUNED`) is the same law re-tuned for our model, on training seeds only
+(``scripts/tune_vi.py``, four stages of random search on seeds 100–107, S1, then S1 and S2, ranked by
+strides walked, then knee RMSE): A19's stance stiffness and damping kept, the stance equilibrium
+0.40 → 0.259 rad (23° → 15°: the published bent-knee stance collapses), and the swing phases damped
+(A19's printed swing b are positive — negative damping) and stiffer (swing-back k −15.9 → −101 at
+0.91 rad, swing-forward k −25.3 → −141 at 0.15 rad): the published swing spring does not extend the
+shank in time for the next heel strike.
+
 Phases from the device's domain estimate: stance; swing-back from toe-off until the knee starts to
 extend (q̇_knee < 0, latched); swing-forward until the next heel strike. A19's ankle is a PD made to
 behave passively; ours is the `pd` baseline's ankle PD (:class:`prosthenv.baselines.pd.PDConfig`).
@@ -35,6 +43,13 @@ class VIConfig:
     b: tuple[float, float, float] = (-21.0, 1.68, 2.82)
     q_eq: tuple[float, float, float] = (0.40, 1.0, 0.28)
     ankle: PDConfig = PDConfig()
+
+
+VI_TUNED = VIConfig(k=(-250.81, -100.58417993040207, -141.399155535776),
+                    b=(-21.0, -13.726235495067868, -12.681357149892646),
+                    q_eq=(0.25895490666212007, 0.9148136002405058, 0.14952934891046177))
+"""``vi-tuned``: the best stage-4 candidate of ``python scripts/tune_vi.py`` (16/16 training episodes, S1 and
+S2 × seeds 100–107 × 40 strides; knee RMSE 0.189 rad, 1.65 m/s). Values as the search printed them."""
 
 
 class VariableImpedancePolicy:

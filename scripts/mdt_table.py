@@ -19,7 +19,7 @@ import os
 import time
 from multiprocessing import Pool
 
-POLICIES = ("rsc", "rpc", "adc", "rsac", "aic", "pd", "vi", "idclfqp-sensor")
+POLICIES = ("rsc", "rpc", "adc", "rsac", "aic", "pd", "vi", "vi-tuned", "idclfqp-sensor")
 KINDS = ("push_x", "push_z", "obstacle")
 A19 = {  # A19 Table III (simulation, 40 steps): knee RMSE [rad], MDT push x / z [N], obstacle [mm]
     "rsc": (0.0124, 60, 30, 20), "rpc": (0.0111, 25, 5, 15), "adc": (0.0043, 15, 3, 15),

@@ -81,3 +81,15 @@ def test_vi_runs_with_the_published_parameters(make_env):
         if term or trunc:
             break
     assert seen == {0, 1, 2}
+
+
+def test_vi_tuned_walks_where_the_published_vi_falls(make_env):
+    """The re-tuned variable-impedance knee (``vi-tuned``, tuned on training seeds 100–107) walks S1's
+    benchmark seed 0 for 8 strides; the published numbers fall within two."""
+    from prosthenv.evaluate import run_episode
+
+    env = make_env(subject="S1", max_strides=8)
+    tuned = run_episode(env, make_policy("vi-tuned", env), 0)
+    published = run_episode(env, make_policy("vi", env), 0)
+    assert not tuned["fell"] and tuned["strides"] == 8
+    assert published["fell"] and published["strides"] <= 2
