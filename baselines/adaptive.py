@@ -120,11 +120,20 @@ a fall at stride 12). Chosen on training seeds only (S1, seeds 100–109 × 40 s
 γ 300 → 9/10, 1000 → 3/10 / 0.050, 3000 → 1/10 / 0.023, **10000 → 0/10 / 0.024**; the benchmark seeds
 were run once, afterwards (``results/STATUS.md``)."""
 
-#: A19 Table II, simulation column (stance, non-stance), stance γ of the adaptive laws re-tuned (above).
+AIC_SWING_GAMMA = 10000.0
+"""AIC's swing γ (Table II: 1000, kept for ADC and RSAC). Over the full suite's 100 strides AIC fell on every
+S1 training seed with the published swing value, with its stance adaptation on or off (seeds 100–109 × 100
+strides: stance γ 10000 → 10/10 falls, stance γ ∞ → 10/10, strides 39–67; ‖p̂ − p‖/‖p‖ 0.6–5.7 at the
+fall), and walked every one with no adaptation at all (seeds 100–105: 0/6): the *swing* estimate drifts.
+Chosen on training seeds only (stance γ 10000; seeds 100–109 × 100 strides, falls / knee RMSE): swing γ
+1000 → 10/10 / 0.055, 3000 → 2/10 / 0.035, **10000 → 1/10 / 0.024**, 30000 → 3/10 / 0.029; over 40 strides
+(seeds 100–119) 10000 falls 2/20 (knee 0.0287), as the published 1000 did (2/20, 0.0273)."""
+
+#: A19 Table II, simulation column (stance, non-stance), stance γ of the adaptive laws and AIC's swing γ re-tuned (above).
 LAWS: dict[str, AdaptiveConfig] = {
     "adc": AdaptiveConfig("adc", DomainGains(40.0, 40.0, STANCE_GAMMA), DomainGains(40.0, 40.0, 1000.0)),
     "rsac": AdaptiveConfig("rsac", DomainGains(40.0, 100.0, RSAC_STANCE_GAMMA, 2.0), DomainGains(40.0, 100.0, 1000.0, 2.0)),
-    "aic": AdaptiveConfig("aic", DomainGains(30.0, 40.0, AIC_STANCE_GAMMA), DomainGains(30.0, 40.0, 1000.0)),
+    "aic": AdaptiveConfig("aic", DomainGains(30.0, 40.0, AIC_STANCE_GAMMA), DomainGains(30.0, 40.0, AIC_SWING_GAMMA)),
     "rsc": AdaptiveConfig("rsc", DomainGains(50.0, 50.0, math.inf, 0.5), DomainGains(30.0, 30.0, math.inf, 0.5)),
     "rpc": AdaptiveConfig("rpc", DomainGains(30.0, 40.0), DomainGains(10.0, 20.0)),
 }
