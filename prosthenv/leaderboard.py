@@ -47,7 +47,7 @@ SUITES: dict[str, dict[str, Any]] = {
     # quick shares full's condition names (and so its plot files): its own default folder keeps a plain
     # `prosthenv leaderboard` from overwriting the committed reference tables in results/.
     "quick": {"version": 2, "out": "results/quick", "episodes": 3, "seed": 0, "strides": 20, "conditions": FLAT_CONDITIONS,
-              "description": "flat ground, S1 and S2, 3 episodes of at most 20 strides (about a minute on 2 cores)"},
+              "description": "flat ground, S1 and S2, 3 episodes of at most 20 strides (about two and a half minutes on 2 cores)"},
     "full": {"version": 2, "episodes": 5, "seed": 0, "strides": 100, "conditions": FLAT_CONDITIONS,
              "description": "flat ground, S1 and S2, 5 episodes of at most 100 strides (the reference leaderboard)"},
     "transtibial": {"version": 2, "stem": "leaderboard_transtibial", "episodes": 5, "seed": 0, "strides": 20,
