@@ -3,6 +3,11 @@ with the shipped gains, with adaptation in swing only, and with adaptation off (
 wrong p̂(0)): fall rate, knee/ankle RMSE and the final ‖p̂ − p‖/‖p‖ per seed.
 
     python scripts/adaptation_ablation.py [--laws adc,aic,rsac] [--seeds 5] [--strides 40] [--out FILE.json]
+
+Gain sweeps on training seeds (how AIC's γ were chosen, results/STATUS.md): ``--stance-gamma`` /
+``--swing-gamma`` replace the law's γ before the variant is applied, ``--first-seed`` moves the seeds, e.g.
+
+    python scripts/adaptation_ablation.py --laws aic --variants shipped --swing-gamma 1000 --first-seed 100 --seeds 10 --strides 100
 """
 
 from __future__ import annotations
@@ -31,6 +36,9 @@ def main() -> None:
     ap.add_argument("--seeds", type=int, default=5)
     ap.add_argument("--strides", type=int, default=40)
     ap.add_argument("--out", default="")
+    ap.add_argument("--first-seed", type=int, default=0, help="seeds first-seed … first-seed + seeds − 1 (training: ≥ 100)")
+    ap.add_argument("--stance-gamma", type=float, default=None, help="replace the law's stance γ ('inf': no adaptation)")
+    ap.add_argument("--swing-gamma", type=float, default=None, help="replace the law's swing γ")
     args = ap.parse_args()
     env = gym.make("prosthenv/TransfemoralWalk-v0", subject="S1", max_strides=args.strides)
     rows = []
@@ -38,9 +46,14 @@ def main() -> None:
     print("|---|---|---|---|---|---|---|")
     for law in args.laws.split(","):
         for variant in args.variants.split(","):
-            policy = AdaptivePolicy(env, VARIANTS[variant](LAWS[law]))
+            base = LAWS[law]
+            if args.stance_gamma is not None:
+                base = replace(base, stance=replace(base.stance, gamma=args.stance_gamma))
+            if args.swing_gamma is not None:
+                base = replace(base, swing=replace(base.swing, gamma=args.swing_gamma))
+            policy = AdaptivePolicy(env, VARIANTS[variant](base))
             records, errors = [], []
-            for seed in range(args.seeds):
+            for seed in range(args.first_seed, args.first_seed + args.seeds):
                 records += run_episodes(env, policy, 1, seed)[0]
                 errors.append(round(policy.last_diagnostics["param_error"], 3))
             s = summarize(records)
