@@ -1,8 +1,8 @@
 """Re-tuning of A19's 3-phase variable-impedance knee (``vi`` → ``vi-tuned``), reproducible, training seeds only.
 
-A19's published eq. 40 values (``vi``) fall in the first stride on our walker (results/STATUS.md). The
+A19's published eq. 40 values (``vi``) fall within two strides on our walker (results/STATUS.md). The
 search keeps A19's law, phases and sign convention (k, b ≤ 0: restoring / dissipative) and the `pd`
-baseline's ankle PD; it runs S1 on training seeds (never the benchmark's 0–19), in three stages, each
+baseline's ankle PD; it runs on training seeds (never the benchmark's 0–19), in four stages, each
 ranked by (mean strides walked, mean knee RMSE):
 
 1. ``--stage 1``: 80 random draws from :data:`RANGES` (numpy seed 0), seeds 100–102, 10 strides;
@@ -68,6 +68,10 @@ def with_published_stance(c: dict) -> dict:
     return {"k": [PUBLISHED_STANCE["k"]] + c["k"][1:], "b": [PUBLISHED_STANCE["b"]] + c["b"][1:], "q_eq": c["q_eq"]}
 
 
+def keeps_published_stance(c: dict) -> bool:
+    return c["k"][0] == PUBLISHED_STANCE["k"] and c["b"][0] == PUBLISHED_STANCE["b"]
+
+
 def candidates(stage: int, previous: list[dict]) -> list[dict]:
     if stage == 1:
         rng = np.random.default_rng(0)
@@ -83,18 +87,17 @@ def candidates(stage: int, previous: list[dict]) -> list[dict]:
         while len(out) < 24:
             out.append(perturbed(tops[len(out) % len(tops)], rng, 0.2))
         return out
-    if stage == 4:
-        rng = np.random.default_rng(11)
-        keep = [c for c in previous if c["k"][0] == PUBLISHED_STANCE["k"]][:4]
-        out = list(keep)
-        for i in range(12):
-            out.append(with_published_stance(perturbed(keep[i % len(keep)], rng, 0.15)))
+    if stage == 3:
+        rng, tops = np.random.default_rng(7), previous[:5]
+        out = list(tops) + [with_published_stance(t) for t in tops]
+        for _ in range(10):
+            out.append(with_published_stance(perturbed(tops[int(rng.integers(len(tops)))], rng, 0.15)))
         return out
-    rng, tops = np.random.default_rng(7), previous[:5]
-    out = list(tops) + [with_published_stance(t) for t in tops]
-    for _ in range(10):
-        c = perturbed(tops[int(rng.integers(len(tops)))], rng, 0.15)
-        out.append(with_published_stance(c))
+    rng = np.random.default_rng(11)
+    keep = [c for c in previous if keeps_published_stance(c)][:4]
+    out = list(keep)
+    for i in range(12):
+        out.append(with_published_stance(perturbed(keep[i % len(keep)], rng, 0.15)))
     return out
 
 
@@ -121,7 +124,7 @@ def main() -> None:
         rows.append({"strides": float(np.mean([x["strides"] for x in r])),
                      "knee_rmse": float(np.mean([x["rmse"]["knee"]["all"] for x in r])),
                      "speed_mps": float(np.mean([x["speed_mps"] for x in r])),
-                     "published_stance": c["k"][0] == PUBLISHED_STANCE["k"] and c["b"][0] == PUBLISHED_STANCE["b"],
+                     "published_stance": keeps_published_stance(c),
                      "params": c})
     rows.sort(key=lambda r: (-r["strides"], r["knee_rmse"]))
     with open(os.path.join(args.out, f"stage{args.stage}.json"), "w") as f:
