@@ -84,10 +84,10 @@ class HumanConfig:
     torso_kd: float = 30.0  # 1/s
     swing_kp: float = 300.0
     swing_kd: float = 35.0
-    stance_kp: float = 100.0
+    stance_kp: float = 115.0
     stance_kd: float = 20.0
-    w_torso: float = 50.0
-    w_swing: float = 5.0
+    w_torso: float = 54.0
+    w_swing: float = 5.8
     w_stance: float = 0.2
     # Transtibial: weight of the amputee's own prosthesis-side knee task in stance. A soft task lets the
     # balance tasks win (S1, pd, seeds 0–4 × 20 strides: 0.02 → 0/5 falls, 1.03 m/s; 0.05 → 0/5, 0.93 m/s;
@@ -95,15 +95,15 @@ class HumanConfig:
     w_stance_tt_knee: float = 0.02
     w_contact: float = 500.0
     w_speed: float = 20.0
-    w_speed_pros: float = 2.0  # the same task while only the prosthesis supports (residual hip drive)
-    w_height: float = 5.0
+    w_speed_pros: float = 3.0  # the same task while only the prosthesis supports (residual hip drive)
+    w_height: float = 3.4
     height_kp: float = 100.0
     height_kd: float = 20.0
-    speed_gain: float = 6.0  # 1/s, COM forward-velocity task
+    speed_gain: float = 3.0  # 1/s, COM forward-velocity task
     speed_ki: float = 0.5  # 1/s, integral gain on the stride-averaged speed error
     #: m/s, bounds of the integral correction (wider bounds made the speed loop oscillate: measured).
     speed_bias_range: tuple[float, float] = (-0.1, 0.1)
-    contact_kd: float = 20.0  # 1/s, damping of residual contact-point velocity
+    contact_kd: float = 18.5  # 1/s, damping of residual contact-point velocity
     fp_kv: float = 0.25  # rad per (m/s) of COM velocity error (prosthesis-side thigh angle)
     fp_kx: float = 0.25  # m per (m/s) of COM velocity error (sound-side landing point)
     w_foot: float = 20.0  # sound-side swing heel task
