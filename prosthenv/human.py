@@ -78,7 +78,11 @@ _I_Q, _I_DQ, _I_D2Q = np.array([0, 1, 2, 9, 10]), np.array([3, 4, 5, 12, 13]), n
 
 @dataclass(frozen=True)
 class HumanConfig:
-    """Gains and weights of the virtual human (one source of truth; all dimensionless or SI)."""
+    """Gains and weights of the virtual human (one source of truth; all dimensionless or SI).
+
+    ``speed_gain``, ``w_height``, ``w_speed_pros``, ``stance_kp``, ``w_torso``, ``w_swing`` and ``contact_kd``
+    were chosen by a random search on training seeds (``scripts/tune_human.py``, stop 19; before: 6.0,
+    5.0, 2.0, 100, 50, 5.0, 20) and checked on held-out seeds (``results/STATUS.md``, "Stop 19")."""
 
     torso_kp: float = 200.0  # 1/s²
     torso_kd: float = 30.0  # 1/s
