@@ -93,6 +93,11 @@ def score(pool: Pool, overrides: dict, battery: list, first: int) -> tuple[float
     return walked / sum(b[4] * b[5] for b in battery), res
 
 
+def falls(res: dict) -> dict:
+    """Falls per battery row of :func:`score`'s results."""
+    return {name: sum(f for _, f, _ in rows) for name, rows in res.items()}
+
+
 def perturb(incumbent: dict, rng: random.Random, k: int = 4, sigma: float = 0.35) -> dict:
     """The incumbent with ``k`` of the searched parameters drawn log-normally (clipped to their ranges)."""
     d = dict(incumbent)
@@ -119,7 +124,7 @@ def main() -> None:
                 doc[json.dumps(ov, sort_keys=True)] = res
                 print(json.dumps(ov, sort_keys=True))
                 for name, rows in res.items():
-                    print(f"  {name:10s} falls {sum(f for _, f, _ in rows)}/{len(rows)} strides "
+                    print(f"  {name:10s} falls {falls(res)[name]}/{len(rows)} strides "
                           f"{[s for s, _, _ in rows]} speed {sum(v for _, _, v in rows) / len(rows):.2f}", flush=True)
             with open(args.out, "w") as f:
                 json.dump({"first_seed": args.first_seed, "results": doc}, f, indent=1)
@@ -128,14 +133,12 @@ def main() -> None:
         t0 = time.time()
         best: dict = {}
         best_score, res = score(pool, best, BATTERY, args.first_seed)
-        log = [{"iteration": 0, "overrides": best, "score": best_score,
-                "falls": {k: sum(f for _, f, _ in v) for k, v in res.items()}}]
+        log = [{"iteration": 0, "overrides": best, "score": best_score, "falls": falls(res)}]
         print(f"  0 {best_score:.3f} (the pre-tuning human)", flush=True)
         for it in range(1, args.iterations + 1):
             cand = perturb(best, rng)
             sc, res = score(pool, cand, BATTERY, args.first_seed)
-            log.append({"iteration": it, "overrides": cand, "score": sc,
-                        "falls": {k: sum(f for _, f, _ in v) for k, v in res.items()}})
+            log.append({"iteration": it, "overrides": cand, "score": sc, "falls": falls(res)})
             kept = sc > best_score
             if kept:
                 best, best_score = cand, sc
