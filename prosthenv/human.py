@@ -35,7 +35,9 @@ Tasks (``A_i q̈ ≈ b_i``), all with PD feedback on the reference gait:
     feet, continued along the ramp angle / stair pitch);
   * forward COM speed at the target plus an integral correction of the stride-averaged speed error
     (a person keeps their mean speed): pushed by the sound leg, and more weakly by the residual hip
-    while only the prosthesis supports.
+    while only the prosthesis supports. A second integral, of the stride-averaged speed *excess*,
+    lengthens both legs' foot placement (``HumanConfig.fp_ki``): that is how a walker too fast
+    for its target brakes (Raibert-style placement with integral action).
 
 Phase: the human keeps its own gait phase (:meth:`VirtualHuman.advance_phase`): by default
 driven by hip progression through the reference's kinematic map (state-based, like the thesis's
@@ -107,6 +109,18 @@ class HumanConfig:
     speed_ki: float = 0.5  # 1/s, integral gain on the stride-averaged speed error
     #: m/s, bounds of the integral correction (wider bounds made the speed loop oscillate: measured).
     speed_bias_range: tuple[float, float] = (-0.1, 0.1)
+    #: 1/s, integral gain of the foot-placement speed bias: the stride-averaged speed excess is
+    #: integrated into the velocity error that foot placement acts on (``fp_kv``, ``fp_kx``), so a
+    #: walker that is too fast takes longer steps until its mean speed is back (stop 20). Why foot
+    #: placement: in single stance the COM task cannot brake a body ahead of its foot (the centre
+    #: of pressure stays on the foot), and the speed-task integral above, even at ±0.5 m/s, left
+    #: `pd` S2 at +10 % and `idclfqp-sensor` at +40 % (measured).
+    fp_ki: float = 0.25
+    #: m/s, bounds of the foot-placement speed bias. It only brakes: a walker slower than the
+    #: target is not hurried into shorter steps (symmetric bounds, ±0.6 at ``fp_ki`` 0.5, made `pd-mode`
+    #: on +3° fall 4/4 on training seeds; 0.5 with (0, 0.6) fell 14 times on the held-out battery
+    #: against 8; results/STATUS.md, "Stop 20").
+    fp_bias_range: tuple[float, float] = (0.0, 0.3)
     contact_kd: float = 18.5  # 1/s, damping of residual contact-point velocity
     fp_kv: float = 0.25  # rad per (m/s) of COM velocity error (prosthesis-side thigh angle)
     fp_kx: float = 0.25  # m per (m/s) of COM velocity error (sound-side landing point)
@@ -192,6 +206,7 @@ class VirtualHuman:
         self._phase_error = 0.0
         self.mean_speed = self.speed  # low-passed forward speed (time constant: one stride)
         self.speed_bias = 0.0  # integral correction of the speed the human commands itself
+        self.placement_bias = 0.0  # integral correction of the velocity error foot placement acts on
         self.felt_prosthesis_torque = np.zeros(len(self.pros_dof))
         self.last_tau = np.zeros(self.nu)
         self.qp_failures = 0
@@ -259,6 +274,8 @@ class VirtualHuman:
         self.mean_speed += a * (self.sim.qvel[0] - self.mean_speed)
         lo, hi = self.cfg.speed_bias_range
         self.speed_bias = min(max(self.speed_bias + self.cfg.speed_ki * (self.speed - self.mean_speed) * dt, lo), hi)
+        lo, hi = self.cfg.fp_bias_range
+        self.placement_bias = min(max(self.placement_bias + self.cfg.fp_ki * (self.mean_speed - self.speed) * dt, lo), hi)
         return self.phase % 1.0
 
     def _swing_heel_task(self, T: "_TaskStack", jac, pts: np.ndarray, s: float, s_dot: float, v_com: float) -> None:
@@ -268,7 +285,7 @@ class VirtualHuman:
         cfg, sim, to = self.cfg, self.sim, self.ref.toe_off
         u = self._swing_progress(s + 0.5)
         x_rel, h, dx_rel, dh = self.ref.sound_heel(s)
-        fp = min(max(cfg.fp_kx * (v_com - self.speed), -0.15), 0.15)
+        fp = min(max(cfg.fp_kx * (v_com - self.speed + self.placement_bias), -0.15), 0.15)
         # Foothold: the natural landing (reference-walk progression to the sound heel strike at
         # s = 0.5, plus the foot-placement shift) moved off any edge (prosthenv.footholds).
         # The chosen foothold is kept in world coordinates (self.foothold[0]) and, in late swing, the
@@ -453,7 +470,7 @@ class VirtualHuman:
         pts = sim.contact_point_pos()
 
         # Foot placement: shift of the swing thigh's world angle (SIMBICON / Raibert).
-        fp = min(max(cfg.fp_kv * (com_v[0] - self.speed), -cfg.fp_max), cfg.fp_max)
+        fp = min(max(cfg.fp_kv * (com_v[0] - self.speed + self.placement_bias), -cfg.fp_max), cfg.fp_max)
 
         # Sound leg (dofs 3, 4, 5; reference index dof - 3).
         if left_contact:

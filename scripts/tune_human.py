@@ -28,7 +28,8 @@ from multiprocessing import Pool
 START = {"fp_kv": 0.25, "fp_kx": 0.25, "w_speed": 20.0, "w_speed_pros": 2.0, "speed_gain": 6.0, "w_height": 5.0,
          "height_kp": 100.0, "height_kd": 20.0, "w_torso": 50.0, "w_stance": 0.2, "stance_kp": 100.0,
          "stance_kd": 20.0, "w_swing": 5.0, "w_foot": 20.0, "entrain_rate": 4.0, "min_rate": 0.6,
-         "w_stance_tt_knee": 0.02, "contact_kd": 20.0, "w_pros_toe": 10.0}
+         "w_stance_tt_knee": 0.02, "contact_kd": 20.0, "w_pros_toe": 10.0,
+         "fp_ki": 0.0}  # fp_ki: stop 20's foot-placement speed integral (not searched; absent before)
 #: Search ranges (each parameter is drawn log-normally around the incumbent and clipped to its range).
 SPACE = {"fp_kv": (0.1, 0.5), "fp_kx": (0.1, 0.5), "w_speed": (5, 60), "w_speed_pros": (0.5, 10),
          "speed_gain": (2, 12), "w_height": (1, 20), "height_kp": (30, 300), "height_kd": (5, 40),
