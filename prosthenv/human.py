@@ -121,6 +121,11 @@ class HumanConfig:
     #: on +3° fall 4/4 on training seeds; 0.5 with (0, 0.6) fell 14 times on the held-out battery
     #: against 8; results/STATUS.md, "Stop 20").
     fp_bias_range: tuple[float, float] = (0.0, 0.3)
+    #: Fraction of the target speed the stride-averaged speed may exceed before the placement bias
+    #: grows (it settles there; a walker within the band is left alone). Added after the first full
+    #: suite without it: marginal walkers a few per cent over the target (`rsac`, `adc` on S1) fell
+    #: more (rsac 0.2 → 1.0). With it, held-out seeds: 4 falls against 8 without the integral.
+    fp_speed_tolerance: float = 0.05
     contact_kd: float = 18.5  # 1/s, damping of residual contact-point velocity
     fp_kv: float = 0.25  # rad per (m/s) of COM velocity error (prosthesis-side thigh angle)
     fp_kx: float = 0.25  # m per (m/s) of COM velocity error (sound-side landing point)
@@ -275,7 +280,8 @@ class VirtualHuman:
         lo, hi = self.cfg.speed_bias_range
         self.speed_bias = min(max(self.speed_bias + self.cfg.speed_ki * (self.speed - self.mean_speed) * dt, lo), hi)
         lo, hi = self.cfg.fp_bias_range
-        self.placement_bias = min(max(self.placement_bias + self.cfg.fp_ki * (self.mean_speed - self.speed) * dt, lo), hi)
+        excess = self.mean_speed - (1.0 + self.cfg.fp_speed_tolerance) * self.speed
+        self.placement_bias = min(max(self.placement_bias + self.cfg.fp_ki * excess * dt, lo), hi)
         return self.phase % 1.0
 
     def _swing_heel_task(self, T: "_TaskStack", jac, pts: np.ndarray, s: float, s_dot: float, v_com: float) -> None:
