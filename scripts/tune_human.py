@@ -124,8 +124,9 @@ def main() -> None:
                 _, res = score(pool, ov, VALIDATION, args.first_seed)
                 doc[json.dumps(ov, sort_keys=True)] = res
                 print(json.dumps(ov, sort_keys=True))
+                fell = falls(res)
                 for name, rows in res.items():
-                    print(f"  {name:10s} falls {falls(res)[name]}/{len(rows)} strides "
+                    print(f"  {name:10s} falls {fell[name]}/{len(rows)} strides "
                           f"{[s for s, _, _ in rows]} speed {sum(v for _, _, v in rows) / len(rows):.2f}", flush=True)
             with open(args.out, "w") as f:
                 json.dump({"first_seed": args.first_seed, "results": doc}, f, indent=1)
