@@ -11,10 +11,22 @@ reacts instantly to the knee torque.
 
 * ``nosensor`` — ground forces from holonomic constraints (the foot is held, wrench
   ``λ = (F_x, F_z, M_y)`` at the ankle), socket force taken as 0 (thesis "No Sensor").
-* ``forceest`` — as ``nosensor`` plus the residual-dynamics force estimate of eqs. 7.1–7.3:
-  ``F̂_{k−1} = D_s (q̈_est − q̈_exp)`` with ``q̈_exp = D_s⁻¹(−H_s + B_s u_{k−1} + J_csᵀ λ̄_{k−1})``
-  (λ̄: the holonomic-constraint force under ``u_{k−1}``), averaged over a window of ``N`` steps; the QP
-  compensates the fraction ``β`` (``estimate_gain``, ours: the thesis compensates all of it) of it.
+* ``forceest`` — the residual-dynamics force estimate of eqs. 7.1–7.3,
+  ``F̂_{k−1} = D_s (q̈_est − q̈_exp)`` with ``q̈_exp = D_s⁻¹(−H_s + B_s u_{k−1} + J_csᵀ λ̄_{k−1})``, averaged
+  over a window of ``N`` steps, fed to the QP as a known force. Two ground models
+  (:attr:`IDCLFQPConfig.estimate_ground`):
+
+  - ``True`` (shipped): ``λ̄ = 0`` in eq. 7.1, so ``F̂`` is the whole external force on the prosthesis —
+    socket *and* ground — and the stance QP solves only the horizontal ground force, as ``sensor`` does.
+    It measures no force (the insole's load serves only as the stance switch, as for every variant).
+    Our deviation from the thesis, because MuJoCo's foot
+    rolls on its heel and toe: the thesis's flat-foot holonomic constraint mis-models the ground
+    moment, and that, not the estimate, limits the literal form (measured: fed the *exact* load-cell
+    wrench, the holonomic form tracks the knee no better than 0.048 rad at ε 0.03 and falls at
+    ε 0.01; results/STATUS.md, "Stop 21").
+  - ``False`` (the thesis's literal form): as ``nosensor`` plus ``F̂``, λ̄ the holonomic-constraint
+    force that holds the foot still under ``u_{k−1}``; the QP compensates the fraction ``β``
+    (``estimate_gain``) of the estimate.
 * ``sensor`` — measured socket wrench (load cell) ``J_fsᵀ F_f`` plus insole vertical force and pitch
   moment; only the horizontal ground force ``λ_x`` is solved for (eq. 8.1 / 9.1).
 * ``ess`` — ``sensor`` plus the estimate-to-state-stability term of chapter 6 in the CLF bound:
@@ -71,8 +83,11 @@ VARIANTS = ("nosensor", "forceest", "sensor", "ess")
 #: ``ess`` 0.01 fell on 1/5 S1 seeds, 0.012 on none (S1 and S2; 0.015: 4/5, 0.02: 5/5 on S1 — the walker
 #: is chaotic there); ``nosensor`` 0.03 fell on 4/5 S2 seeds, 0.02 on none (S1 and S2; 0.01: 5/5 on S1,
 #: 0.04 / 0.05: 5/5 on S2); ``forceest`` fell on S1 at every ε tried (0.02–0.05) with the whole estimate
-#: fed back and keeps 0.03, where ``estimate_gain`` (below) makes it fall-free.
-DEFAULT_EPS = {"nosensor": 0.02, "forceest": 0.03, "sensor": 0.01, "ess": 0.012}
+#: fed back and keeps 0.03, where ``estimate_gain`` (below) makes it fall-free (``forceest-holonomic``: the
+#: thesis's literal ground model, ``estimate_ground=False``).
+#: ``forceest`` with the whole external force estimated (the shipped ground model) runs at the ``sensor``
+#: variant's ε: it knows as much (results/STATUS.md, "Stop 21").
+DEFAULT_EPS = {"nosensor": 0.02, "forceest": 0.01, "forceest-holonomic": 0.03, "sensor": 0.01, "ess": 0.012}
 NQ, NU, NL = 5, 2, 3
 NY = NQ + NU + NL + 1  # + ζ
 
@@ -93,21 +108,28 @@ class IDCLFQPConfig:
     rho: float = 100.0  # linear penalty on the CLF relaxation ζ
     sigma_zeta: float = 1e-2
     window: int = 1  # force-estimator averaging window N (thesis: 1 in simulation, 10/30 on hardware)
-    #: Fraction β of the force estimate the QP compensates (ours; the thesis compensates all of it). At
-    #: β = 1 the estimate and the controller form a loop through the compliant foot contact that
-    #: oscillates at ≈ 10 Hz in stance (knee-row residual ±50 N·m; observed without feeding it back it is
-    #: a smooth ±20 N·m) and S1 falls on every seed. Averaging (N > 1, or a low-pass) adds delay and falls
-    #: sooner; a gain below 1 damps the loop. S1 / S2 falls of 5 × 100 strides (ε 0.03): β 0.6 → 2 / 0,
-    #: 0.5 → 1 / –, 0.4 → 0 / 0 (results/STATUS.md).
-    estimate_gain: float = 0.4
+    #: ``forceest``'s ground model: True — the estimate is the whole external force (socket and ground,
+    #: ``λ̄ = 0`` in eq. 7.1) and the stance QP solves only the horizontal ground force, as ``sensor``;
+    #: False — the thesis's literal form, the foot held by holonomic constraints (module docstring).
+    estimate_ground: bool = True
+    #: Fraction β of the force estimate the QP compensates; None → 1 (the thesis: all of it) with
+    #: ``estimate_ground``, else 0.4. In the holonomic form at β = 1 the estimate and the controller form
+    #: a loop through the compliant foot contact that oscillates at ≈ 10 Hz in stance (knee-row residual
+    #: ±50 N·m; observed without feeding it back it is a smooth ±20 N·m) and S1 falls on every seed.
+    #: Averaging (N > 1, or a low-pass) adds delay and falls sooner; a gain below 1 damps the loop. S1 / S2
+    #: falls of 5 × 100 strides (ε 0.03): β 0.6 → 2 / 0, 0.5 → 1 / –, 0.4 → 0 / 0 (results/STATUS.md).
+    estimate_gain: float | None = None
     eps_bar: float = 50.0  # ESS ε̄
     stance_load: float = 0.05  # × BW of insole force that makes the foot a contact
 
     def __post_init__(self) -> None:
         if self.variant not in VARIANTS:
             raise ValueError(f"unknown ID-CLF-QP variant {self.variant!r}; allowed: {VARIANTS}")
+        holonomic = self.variant == "forceest" and not self.estimate_ground
         if self.eps is None:
-            object.__setattr__(self, "eps", DEFAULT_EPS[self.variant])
+            object.__setattr__(self, "eps", DEFAULT_EPS["forceest-holonomic" if holonomic else self.variant])
+        if self.estimate_gain is None:
+            object.__setattr__(self, "estimate_gain", 0.4 if holonomic else 1.0)
         if not 0.0 < self.eps < 1.0:
             raise ValueError(f"eps must be in (0, 1), got {self.eps}")
         if self.window < 1:
@@ -271,6 +293,12 @@ class IDCLFQPPolicy:
             # Insole: vertical force and ankle moment (dorsiflexing +) → world M_y = −My.
             F_known += Jc[1] * o[i["insole_fz"]] - Jc[2] * o[i["insole_my"]]
             lam_lo[0], lam_hi[0] = -big, big  # only the horizontal ground force is solved for
+        elif f_est is not None and c.estimate_ground:
+            # The estimate holds socket and ground forces of the last step; the QP solves only the
+            # horizontal ground force (its change), as the sensor variant does.
+            Jc, Jd = J_foot, Jd_foot
+            F_known += c.estimate_gain * f_est
+            lam_lo[0], lam_hi[0] = -big, big
         else:
             Jc, Jd = J_foot, Jd_foot
             lam_lo[:], lam_hi[:] = -big, big
@@ -313,7 +341,9 @@ class IDCLFQPPolicy:
         """Eqs. 7.1–7.3: residual of the previous step's expected acceleration, window-averaged.
 
         ``q̈_exp = D⁻¹(−H + B u_{k−1} + J_cᵀ λ̄)`` with ``λ̄`` the holonomic-constraint force that keeps the
-        foot still under ``u_{k−1}`` (stance; none in swing), all at the previous step's state; ``q̈_est``
+        foot still under ``u_{k−1}`` (stance, holonomic ground model; none in swing, and ``λ̄ = 0`` with
+        :attr:`IDCLFQPConfig.estimate_ground`: the residual is then socket plus ground force), all at the
+        previous step's state; ``q̈_est``
         from finite differences of the encoder/gyro velocities and, for the socket's linear
         acceleration, the IMU accelerometer."""
         p = self._prev
@@ -324,7 +354,7 @@ class IDCLFQPPolicy:
             qdd_est[0], qdd_est[1] = ax, az - GRAVITY  # specific force + gravity, world frame
             D, H, J, Jd = p["D"], p["H"], p["J_foot"], p["Jd_foot"]
             rhs = -H + self.B @ p["u"]
-            if J is not None:
+            if J is not None and not self.config.estimate_ground:
                 Dinv_JT = np.linalg.solve(D, J.T)
                 lam_bar = np.linalg.solve(J @ Dinv_JT, -Jd - J @ np.linalg.solve(D, rhs))
                 rhs = rhs + J.T @ lam_bar

@@ -284,6 +284,11 @@ class VirtualHuman:
         self.placement_bias = min(max(self.placement_bias + self.cfg.fp_ki * excess * dt, lo), hi)
         return self.phase % 1.0
 
+    def _placement_error(self, v_com: float) -> float:
+        """Velocity error both legs' foot placement acts on [m/s]: COM speed over the target, plus the
+        braking bias (:attr:`HumanConfig.fp_ki`; SIMBICON-style placement, results/STATUS.md "Stop 20")."""
+        return v_com - self.speed + self.placement_bias
+
     def _swing_heel_task(self, T: "_TaskStack", jac, pts: np.ndarray, s: float, s_dot: float, v_com: float) -> None:
         """Sound-side swing: the heel follows the reference walk's heel path relative to the hip in x
         (plus the foot-placement shift, ramped in over the swing) and relative to the *ground* in z
@@ -291,7 +296,7 @@ class VirtualHuman:
         cfg, sim, to = self.cfg, self.sim, self.ref.toe_off
         u = self._swing_progress(s + 0.5)
         x_rel, h, dx_rel, dh = self.ref.sound_heel(s)
-        fp = min(max(cfg.fp_kx * (v_com - self.speed + self.placement_bias), -0.15), 0.15)
+        fp = min(max(cfg.fp_kx * self._placement_error(v_com), -0.15), 0.15)
         # Foothold: the natural landing (reference-walk progression to the sound heel strike at
         # s = 0.5, plus the foot-placement shift) moved off any edge (prosthenv.footholds).
         # The chosen foothold is kept in world coordinates (self.foothold[0]) and, in late swing, the
@@ -476,7 +481,7 @@ class VirtualHuman:
         pts = sim.contact_point_pos()
 
         # Foot placement: shift of the swing thigh's world angle (SIMBICON / Raibert).
-        fp = min(max(cfg.fp_kv * (com_v[0] - self.speed + self.placement_bias), -cfg.fp_max), cfg.fp_max)
+        fp = min(max(cfg.fp_kv * self._placement_error(com_v[0]), -cfg.fp_max), cfg.fp_max)
 
         # Sound leg (dofs 3, 4, 5; reference index dof - 3).
         if left_contact:

@@ -82,11 +82,21 @@ def test_force_sensing_tracks_the_stance_knee_better_than_no_sensor():
     assert sensor["summary"]["rmse_knee_stance"] < 0.5 * nosensor["summary"]["rmse_knee_stance"]
 
 
-def test_force_estimating_variant_walks():
-    """S1 seed 1: falls in the 5th stride when the whole estimate is fed back (estimate_gain 1)."""
-    doc = evaluate("idclfqp-forceest", "prosthenv/TransfemoralWalk-v0", {"subject": "S1"}, episodes=1, strides=10,
-                   seed=1)
-    assert not doc["episodes"][0]["fell"] and doc["episodes"][0]["strides"] == 10
+def test_force_estimating_variant_walks_and_tracks_close_to_the_sensor():
+    """The thesis's finding (ch. 7): the residual-dynamics estimate with N = 1 comes close to measuring the
+    force — here within 1.5× of the sensor variant's stance-knee RMSE, and far better than no sensing."""
+    kw = {"subject": "S1"}
+    est = evaluate("idclfqp-forceest", "prosthenv/TransfemoralWalk-v0", kw, episodes=1, strides=10, seed=1)
+    sensor = evaluate("idclfqp-sensor", "prosthenv/TransfemoralWalk-v0", kw, episodes=1, strides=10, seed=1)
+    assert not est["episodes"][0]["fell"] and est["episodes"][0]["strides"] == 10
+    assert est["summary"]["rmse_knee_stance"] < 1.5 * sensor["summary"]["rmse_knee_stance"]
+
+
+def test_force_estimator_keeps_the_thesis_holonomic_form_as_an_option():
+    literal = IDCLFQPConfig(variant="forceest", estimate_ground=False)
+    assert (literal.eps, literal.estimate_gain) == (0.03, 0.4)  # its own stable defaults
+    shipped = IDCLFQPConfig(variant="forceest")
+    assert shipped.estimate_ground and (shipped.eps, shipped.estimate_gain) == (0.01, 1.0)
 
 
 def test_oracle_requires_the_privileged_observation_and_walks():
