@@ -82,11 +82,11 @@ VARIANTS = ("nosensor", "forceest", "sensor", "ess")
 #: were then swept for falls over seeds 0–4 × 100 strides on S1 and S2 (results/STATUS.md):
 #: ``ess`` 0.01 fell on 1/5 S1 seeds, 0.012 on none (S1 and S2; 0.015: 4/5, 0.02: 5/5 on S1 — the walker
 #: is chaotic there); ``nosensor`` 0.03 fell on 4/5 S2 seeds, 0.02 on none (S1 and S2; 0.01: 5/5 on S1,
-#: 0.04 / 0.05: 5/5 on S2); ``forceest`` fell on S1 at every ε tried (0.02–0.05) with the whole estimate
-#: fed back and keeps 0.03, where ``estimate_gain`` (below) makes it fall-free (``forceest-holonomic``: the
-#: thesis's literal ground model, ``estimate_ground=False``).
-#: ``forceest`` with the whole external force estimated (the shipped ground model) runs at the ``sensor``
-#: variant's ε: it knows as much (results/STATUS.md, "Stop 21").
+#: 0.04 / 0.05: 5/5 on S2). ``forceest-holonomic`` (the thesis's literal ground model,
+#: ``estimate_ground=False``) fell on S1 at every ε tried (0.02–0.05) with the whole estimate fed back and
+#: keeps 0.03, where its ``estimate_gain`` 0.4 (below) makes it fall-free. The shipped ``forceest`` (the
+#: whole external force estimated) runs at the ``sensor`` variant's ε: it knows as much
+#: (results/STATUS.md, "Stop 21").
 DEFAULT_EPS = {"nosensor": 0.02, "forceest": 0.01, "forceest-holonomic": 0.03, "sensor": 0.01, "ess": 0.012}
 NQ, NU, NL = 5, 2, 3
 NY = NQ + NU + NL + 1  # + ζ
