@@ -9,7 +9,7 @@ RMS of estimate, load cell and their difference per generalised coordinate (x, z
 
     python scripts/force_estimate_check.py --subject S1 --seed 0 --strides 6
 
-Stop 21 (results/STATUS.md): knee row 42 N·m RMS, error 7.5 N·m at lag −1 (the estimate of interval
+Stop 21 (results/STATUS.md): knee row 42 N·m RMS, error 1.7 N·m at lag −1 (the estimate of interval
 k−1 → k against the load cell read at step k).
 """
 
@@ -26,15 +26,15 @@ from prosthenv.baselines import IDCLFQPConfig, IDCLFQPPolicy
 ROWS = ("x", "z", "pitch", "knee", "ankle")
 
 
-def collect(subject: str, seed: int, strides: int) -> tuple[np.ndarray, np.ndarray]:
-    """(projected estimates, projected load-cell forces), one row per stance step (the lagged comparison
-    pairs a few rows across stance-phase boundaries; they are a small share)."""
+def collect(subject: str, seed: int, strides: int) -> tuple[dict[int, np.ndarray], dict[int, np.ndarray]]:
+    """Projected estimates and projected load-cell forces, keyed by control step, for every stance step:
+    the estimate at step k is of the interval k−1 → k, the load cell is the one read at step k − 1."""
     env = gym.make("prosthenv/TransfemoralWalk-v0", subject=subject, max_strides=strides)
     # The sensor variant drives; estimate_ground=False gives the holonomic λ̄ of eq. 7.1 in the estimate.
     pol = IDCLFQPPolicy(env, IDCLFQPConfig(variant="sensor", estimate_ground=False))
     obs, _ = env.reset(seed=seed)
     pol.reset()
-    est, truth, prev_truth = [], [], None
+    est, truth, prev_truth, k = {}, {}, None, 0
     try:
         while True:
             o = np.asarray(obs, dtype=np.float64)
@@ -45,15 +45,15 @@ def collect(subject: str, seed: int, strides: int) -> tuple[np.ndarray, np.ndarr
                 D, J = p["D"], p["J_foot"]
                 Dinv = np.linalg.inv(D)
                 PT = np.eye(len(D)) - J.T @ np.linalg.solve(J @ Dinv @ J.T, J @ Dinv)
-                est.append(PT @ f_hat)
-                truth.append(PT @ prev_truth)
+                est[k], truth[k] = PT @ f_hat, PT @ prev_truth
             prev_truth = pol._socket_force(o, q[2])
             obs, _, term, trunc, _ = env.step(pol.predict(obs)[0])
+            k += 1
             if term or trunc:
                 break
     finally:
         env.close()
-    return np.array(est), np.array(truth)
+    return est, truth
 
 
 def main() -> None:
@@ -65,12 +65,14 @@ def main() -> None:
     est, truth = collect(args.subject, args.seed, args.strides)
     print(f"{len(est)} stance steps; RMS of the projected estimate / load cell / difference (N, N·m)")
     for lag in (-2, -1, 0, 1, 2):
-        # lag −1: estimate row j (interval k−1 → k) against the load cell of row j + 1 (read at step k)
-        e, t = (est[:lag], truth[-lag:]) if lag < 0 else ((est[lag:], truth[:-lag]) if lag > 0 else (est, truth))
-        cells = [f"{r} {np.sqrt(np.mean(e[:, k] ** 2)):6.1f} / {np.sqrt(np.mean(t[:, k] ** 2)):6.1f} / "
-                 f"{np.sqrt(np.mean((e[:, k] - t[:, k]) ** 2)):6.1f}" for k, r in enumerate(ROWS)]
+        # lag −1: the estimate of interval k−1 → k against the load cell read at step k; only pairs of
+        # stance steps (never across a swing)
+        keys = [k for k in est if k - lag in truth]
+        e = np.array([est[k] for k in keys])
+        t = np.array([truth[k - lag] for k in keys])
+        cells = [f"{r} {np.sqrt(np.mean(e[:, j] ** 2)):6.1f} / {np.sqrt(np.mean(t[:, j] ** 2)):6.1f} / "
+                 f"{np.sqrt(np.mean((e[:, j] - t[:, j]) ** 2)):6.1f}" for j, r in enumerate(ROWS)]
         print(f"lag {lag:+d}: " + " | ".join(cells))
-
 
 if __name__ == "__main__":
     main()
