@@ -122,14 +122,26 @@ class IDCLFQPConfig:
     eps_bar: float = 50.0  # ESS ε̄
     stance_load: float = 0.05  # × BW of insole force that makes the foot a contact
 
+    @property
+    def measured_ground(self) -> bool:
+        """The variant reads the load cell and the insole (eq. 8.1 / 9.1)."""
+        return self.variant in ("sensor", "ess")
+
+    @property
+    def holonomic_ground(self) -> bool:
+        """In stance the foot is held by holonomic constraints and the QP solves the whole ground wrench
+        (``nosensor``, and ``forceest`` in the thesis's literal form); otherwise the vertical force and the
+        moment are known (measured, or inside the force estimate) and only the horizontal force is solved."""
+        return not (self.measured_ground or (self.variant == "forceest" and self.estimate_ground))
+
     def __post_init__(self) -> None:
         if self.variant not in VARIANTS:
             raise ValueError(f"unknown ID-CLF-QP variant {self.variant!r}; allowed: {VARIANTS}")
-        holonomic = self.variant == "forceest" and not self.estimate_ground
+        holonomic_estimate = self.variant == "forceest" and self.holonomic_ground
         if self.eps is None:
-            object.__setattr__(self, "eps", DEFAULT_EPS["forceest-holonomic" if holonomic else self.variant])
+            object.__setattr__(self, "eps", DEFAULT_EPS["forceest-holonomic" if holonomic_estimate else self.variant])
         if self.estimate_gain is None:
-            object.__setattr__(self, "estimate_gain", 0.4 if holonomic else 1.0)
+            object.__setattr__(self, "estimate_gain", 0.4 if holonomic_estimate else 1.0)
         if not 0.0 < self.eps < 1.0:
             raise ValueError(f"eps must be in (0, 1), got {self.eps}")
         if self.window < 1:
@@ -287,23 +299,18 @@ class IDCLFQPPolicy:
         if not stance:  # swing, every variant: the socket is held (x, z, pitch), its reaction is λ
             Jc, Jd = self._SOCKET_HOLD, np.zeros(NL)
             lam_lo[:], lam_hi[:] = -big, big
-        elif c.variant in ("sensor", "ess"):
+        else:  # stance: the foot's rows; what is known about the forces depends on the variant
             Jc, Jd = J_foot, Jd_foot
-            F_known += self._socket_force(o, q[2])
-            # Insole: vertical force and ankle moment (dorsiflexing +) → world M_y = −My.
-            F_known += Jc[1] * o[i["insole_fz"]] - Jc[2] * o[i["insole_my"]]
-            lam_lo[0], lam_hi[0] = -big, big  # only the horizontal ground force is solved for
-        elif f_est is not None and c.estimate_ground:
-            # The estimate holds socket and ground forces of the last step; the QP solves only the
-            # horizontal ground force (its change), as the sensor variant does.
-            Jc, Jd = J_foot, Jd_foot
-            F_known += c.estimate_gain * f_est
-            lam_lo[0], lam_hi[0] = -big, big
-        else:
-            Jc, Jd = J_foot, Jd_foot
-            lam_lo[:], lam_hi[:] = -big, big
-            if f_est is not None:
+            if c.measured_ground:
+                F_known += self._socket_force(o, q[2])
+                # Insole: vertical force and ankle moment (dorsiflexing +) → world M_y = −My.
+                F_known += Jc[1] * o[i["insole_fz"]] - Jc[2] * o[i["insole_my"]]
+            if f_est is not None:  # socket force, and with estimate_ground the ground force, of the last step
                 F_known += c.estimate_gain * f_est
+            if c.holonomic_ground:
+                lam_lo[:], lam_hi[:] = -big, big
+            else:  # only the horizontal ground force (its change, for the estimate) is solved for
+                lam_lo[0], lam_hi[0] = -big, big
 
         # Outputs and RES-CLF.
         V, LfV, LgV, nu, ydd_d = self.outputs(o, q[3:], v[3:])
@@ -354,7 +361,7 @@ class IDCLFQPPolicy:
             qdd_est[0], qdd_est[1] = ax, az - GRAVITY  # specific force + gravity, world frame
             D, H, J, Jd = p["D"], p["H"], p["J_foot"], p["Jd_foot"]
             rhs = -H + self.B @ p["u"]
-            if J is not None and not self.config.estimate_ground:
+            if J is not None and self.config.holonomic_ground:
                 Dinv_JT = np.linalg.solve(D, J.T)
                 lam_bar = np.linalg.solve(J @ Dinv_JT, -Jd - J @ np.linalg.solve(D, rhs))
                 rhs = rhs + J.T @ lam_bar
