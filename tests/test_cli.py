@@ -80,6 +80,31 @@ def test_trace_episode_script_prints_the_end_of_a_fall():
     assert 35 <= len(lines) - 2 <= 45  # 0.2 s at 200 Hz, every step
 
 
+def test_gait_profile_script_bins_the_walk_against_the_reference(tmp_path):
+    """``scripts/gait_profile.py`` (diagnosis tool): ten phase bins with the prosthetic foot on the ground
+    in stance and off it in swing, the reference walk's foot pitch beside the simulated one, prosthetic
+    heel strikes at phase ≈ 0, and the device ankle doing positive work (push-off)."""
+    import json
+    from pathlib import Path
+
+    script = Path(__file__).resolve().parents[1] / "scripts" / "gait_profile.py"
+    out = tmp_path / "profile.json"
+    r = subprocess.run([sys.executable, str(script), "--policy", "pd", "--strides", "5", "--json", str(out)],
+                       capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    doc = json.loads(out.read_text())
+    bins = doc["bins"]
+    assert [b["phase"][0] for b in bins] == [round(0.1 * k, 3) for k in range(10)]
+    stance, swing = bins[2], bins[8]  # phase 0.2–0.3 (prosthesis stance) and 0.8–0.9 (its swing)
+    assert stance["contact"]["pros_heel"] + stance["contact"]["pros_toe"] > 0.9 and stance["fz_bw"]["prosthesis"] > 0.3
+    assert swing["contact"]["pros_heel"] == swing["contact"]["pros_toe"] == 0.0 and swing["fz_bw"]["prosthesis"] == 0.0
+    assert bins[6]["foot_pitch"]["prosthesis_ref"] < -0.5  # reference walk: toe down just after toe-off
+    pros = doc["landings"]["prosthesis"]
+    assert pros["n"] >= 2 and (pros["phase"] < 0.15 or pros["phase"] > 0.9)
+    assert doc["work_per_stride_J_per_kg"]["p_ankle"][0] > 0.1
+    assert "sound heel strikes" in r.stdout and "work per stride" in r.stdout
+
+
 def test_phase_consistency_script_compares_device_and_geometric_phase():
     """``scripts/phase_consistency.py`` (diagnosis tool): one row per 0.05 bin of the stance phase, with the
     geometric phase rising through stance, and the mean offset between the two phases."""
