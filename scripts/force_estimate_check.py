@@ -30,8 +30,10 @@ def collect(subject: str, seed: int, strides: int) -> tuple[dict[int, np.ndarray
     """Projected estimates and projected load-cell forces, keyed by control step, for every stance step:
     the estimate at step k is of the interval k−1 → k, the load cell is the one read at step k − 1."""
     env = gym.make("prosthenv/TransfemoralWalk-v0", subject=subject, max_strides=strides)
-    # The sensor variant drives; estimate_ground=False gives the holonomic λ̄ of eq. 7.1 in the estimate.
-    pol = IDCLFQPPolicy(env, IDCLFQPConfig(variant="sensor", estimate_ground=False))
+    # The sensor variant drives; the estimate is the thesis's holonomic form (forceest with
+    # estimate_ground=False: the holonomic λ̄ of eq. 7.1), computed from the driving policy's last step.
+    pol = IDCLFQPPolicy(env, IDCLFQPConfig(variant="sensor"))
+    estimator = IDCLFQPPolicy(env, IDCLFQPConfig(variant="forceest", estimate_ground=False))
     obs, _ = env.reset(seed=seed)
     pol.reset()
     est, truth, prev_truth, k = {}, {}, None, 0
@@ -39,8 +41,8 @@ def collect(subject: str, seed: int, strides: int) -> tuple[dict[int, np.ndarray
         while True:
             o = np.asarray(obs, dtype=np.float64)
             q, v = pol._state(o)
-            p = pol._prev
-            f_hat = pol._force_estimate(o, q, v) if p is not None else None
+            p = estimator._prev = pol._prev
+            f_hat = estimator._force_estimate(o, q, v) if p is not None else None
             if f_hat is not None and p["J_foot"] is not None and prev_truth is not None:
                 D, J = p["D"], p["J_foot"]
                 Dinv = np.linalg.inv(D)

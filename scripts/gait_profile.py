@@ -48,7 +48,7 @@ def _pitch(heel: np.ndarray, toe: np.ndarray) -> float:
 
 class ReferenceWalk:
     """The reference walk's foot pitches and hip height at a prosthesis phase (forward kinematics of
-    the reference joint angles; scratch ``MjData``, the simulation is not touched)."""
+    :meth:`GaitReference.pose`; scratch ``MjData``, the simulation is not touched)."""
 
     def __init__(self, env) -> None:
         self.model, self.ref = env.sim.model, env.human.ref
@@ -57,9 +57,7 @@ class ReferenceWalk:
 
     def __call__(self, s: float) -> tuple[float, float, float]:
         d, ref = self.data, self.ref
-        d.qpos[:] = 0.0
-        d.qpos[2] = ref.torso_lean
-        d.qpos[3:9] = np.concatenate([ref.leg_at(s + 0.5)[0:3], ref.leg_at(s)[0:3]])
+        d.qpos[:] = ref.pose(s % 1.0)
         mujoco.mj_kinematics(self.model, d)
         p = [d.geom_xpos[g][[0, 2]] for g in self.geoms]
         return _pitch(p[0], p[1]), _pitch(p[2], p[3]), float(ref.hip(s % 1.0)[1])
@@ -69,7 +67,7 @@ def profile(policy: str, env_id: str, env_kwargs: dict, seed: int, strides: int,
             bins: int) -> dict:
     """Per-phase-bin averages and per-leg landing geometry of one episode (module docstring)."""
     rows, landings = [], {"sound": [], "prosthesis": []}
-    prev, ref_walk, work, stride0 = None, None, None, None
+    prev, work = None, None
     for u, _pol, info in episode(policy, env_id, env_kwargs, seed, strides):
         c = u.sim.contacts()
         if prev is not None and info["strides"] >= skip:
@@ -78,14 +76,16 @@ def profile(policy: str, env_id: str, env_kwargs: dict, seed: int, strides: int,
                 dofs = m.jnt_dofadr[m.actuator_trnid[:, 0]]
                 names = [mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_JOINT, j) for j in m.actuator_trnid[:, 0]]
                 work, stride0 = np.zeros((len(dofs), 2)), info["strides"]
+                mass = float(m.body_subtreemass[1])
+                lim = np.asarray(u.action_space.high)  # the device's joints are the last of info["torque"]
+                ref_walk = ReferenceWalk(u)
             p = d.ctrl * d.qvel[dofs] * u.dt
             work[:, 0] += np.clip(p, 0.0, None)
             work[:, 1] += np.clip(p, None, 0.0)
             stride1 = info["strides"]
             h, q, pts = u.human, u.sim.qpos, u.sim.contact_point_pos()
-            bw = float(u.sim.model.body_subtreemass[1]) * 9.81
+            bw = mass * 9.81
             err = np.asarray(info["actual"]) - np.asarray(info["desired"])
-            lim = np.asarray(u.action_space.high)  # the device's joints are the last of info["torque"]
             tau = np.asarray(info["torque"])[-len(lim):]
             rows.append(np.r_[h.phase % 1.0, err, np.abs(tau) >= 0.98 * lim, c.active,
                               u.sim.foot_load(c, "l")[0] / bw, u.sim.foot_load(c, "p")[0] / bw,
@@ -94,8 +94,6 @@ def profile(policy: str, env_id: str, env_kwargs: dict, seed: int, strides: int,
                 if c.active[k] and not prev[k] and not prev[k + 1]:  # heel strike after a swing
                     landings[leg].append((h.phase % 1.0, pts[k, 0] - q[0], u.sim.qvel[0],
                                           h._reach(0 if leg == "sound" else 1)))
-        if ref_walk is None:
-            ref_walk = ReferenceWalk(u)
         prev = c.active.copy()
     if not rows:
         raise SystemExit(f"the episode ended before stride {skip}: nothing to profile (lower --skip)")
@@ -128,7 +126,7 @@ def profile(policy: str, env_id: str, env_kwargs: dict, seed: int, strides: int,
             land[leg] = {"n": len(ev), "phase": round(float(e[:, 0].mean()), 3),
                          "heel_ahead_of_hip": round(float(e[:, 1].mean()), 3),
                          "reference_reach": round(float(e[:, 3].mean()), 3), "hip_vx": round(float(e[:, 2].mean()), 3)}
-    n, mass = max(stride1 - stride0, 1), float(u.sim.model.body_subtreemass[1])
+    n = max(stride1 - stride0, 1)
     work = {k: [round(a / n / mass, 3), round(b / n / mass, 3)] for k, (a, b) in zip(names, work)}
     return {"policy": policy, "env_id": env_id, "env_kwargs": env_kwargs, "seed": seed, "strides": strides,
             "skip": skip, "speed_mps": round(float(r[:, -1].mean()), 3), "bins": table, "landings": land,

@@ -32,7 +32,8 @@ MODES = ("pd-before", "pd-ankle-before", "qp-push-off", "hold")
 
 
 class PushOffProbe:
-    """``pd`` / QP mix by stance phase (module docstring). Both are stepped every control step."""
+    """``pd`` / QP mix by stance phase (module docstring). In the mixing modes both are stepped every
+    control step (the QP keeps its warm start and history)."""
 
     def __init__(self, env, mode: str, split: float, qp: str) -> None:
         if mode not in MODES:
@@ -56,7 +57,6 @@ class PushOffProbe:
             if stance and self.split <= s < self.env.human.ref.toe_off and not sound_down:
                 o[i["phase"]] = self.split
                 o[i["knee_desired_velocity"]] = o[i["ankle_desired_velocity"]] = 0.0
-            self.pd.predict(obs)
             return self.qp.predict(o)
         a_qp, _ = self.qp.predict(obs)
         a_pd, _ = self.pd.predict(obs)
