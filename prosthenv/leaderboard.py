@@ -6,7 +6,8 @@ A *suite* lists conditions (env id + kwargs), episodes, the first seed and the s
 ``OUT/runs/<suite>/<policy>__<condition>.json`` — atomically (temp file + rename), so an
 interrupted leaderboard loses only the runs in flight, and a rerun skips every run whose file
 exists with the same suite version. Every run records the :func:`~prosthenv.fingerprint.code_fingerprint`
-of the code that made it; the tables' provenance section names the runs made with other code, and
+of the code that made it — the environment's and its own policy's, so editing one baseline makes only
+the runs of the policies that use it stale; the tables' provenance section names the runs made with other code, and
 ``rerun_stale`` (CLI ``--rerun-stale``) re-runs them. ``OUT/leaderboard.json``, ``OUT/leaderboard.md`` (ranked
 tables per condition: fall rate ↑, then knee + ankle RMSE ↑), ``OUT/leaderboard.html`` and the
 plots in ``OUT/plots/`` (:mod:`prosthenv.report`) are rebuilt from the run files.
@@ -23,7 +24,7 @@ import time
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from typing import Any
 
-from prosthenv.fingerprint import code_fingerprint
+from prosthenv.fingerprint import code_fingerprint, env_fingerprint
 
 FLAT_CONDITIONS = {
     "flat-S1": {"env_id": "prosthenv/TransfemoralWalk-v0", "env_kwargs": {"subject": "S1"}},
@@ -165,11 +166,11 @@ def run_suite(suite_name: str, policies: list[str], out: str = "results", worker
     suite = SUITES[suite_name]
     from prosthenv.baselines import supports
 
-    commit, code = git_commit(), code_fingerprint()
+    commit = git_commit()
     jobs, skipped = [], 0
     fingerprints = {p: policy_fingerprint(p) for p in policies}
     for policy in policies:
-        fingerprint = fingerprints[policy]
+        fingerprint, code = fingerprints[policy], code_fingerprint(policy)
         for condition, spec in suite["conditions"].items():
             if not supports(policy, spec["env_id"], spec["env_kwargs"]):
                 continue  # e.g. a knee–ankle controller on the ankle-only transtibial id
@@ -215,7 +216,8 @@ def write_tables(suite_name: str, policies: list[str], out: str, fingerprints: d
 
     suite = SUITES[suite_name]
     board: dict[str, Any] = {"suite": suite_name, "version": suite["version"], "description": suite["description"],
-                             "code_fingerprint": code_fingerprint(),
+                             "code_fingerprint": env_fingerprint(),
+                             "policy_code_fingerprints": {p: code_fingerprint(p) for p in policies},
                              "conditions": {}}
     docs: dict[str, dict[str, dict]] = {}
     if fingerprints is None:
@@ -286,7 +288,7 @@ def provenance(board: dict) -> list[str]:
     counts: dict[str, int] = {}
     stale: list[str] = []
     unknown = total = 0
-    current = board.get("code_fingerprint")
+    current = board.get("policy_code_fingerprints", {})
     for condition, rows in board["conditions"].items():
         for r in rows:
             key = short_commit(r.get("git_commit"))
@@ -295,7 +297,7 @@ def provenance(board: dict) -> list[str]:
             fp = r.get("code_fingerprint")
             if fp is None:
                 unknown += 1
-            elif fp != current:
+            elif fp != current.get(r["policy"]):
                 stale.append(f"`{r['policy']}` on {condition}")
     if not counts:
         return []
@@ -303,9 +305,10 @@ def provenance(board: dict) -> list[str]:
     dirty = (" `+dirty`: made with uncommitted changes to the code, not reproducible from the commit alone."
              if any(c.endswith("+dirty") for c in counts) else "")
     same = total - unknown - len(stale)
-    code = (f"Code fingerprint (`prosthenv/fingerprint.py`: the package's code without its docs, its data and "
-            f"the simulator / solver versions) of this build: `{(current or 'unknown')[:10]}`; {same} of {total} "
-            f"runs were made by that code")
+    code = (f"Code fingerprints (`prosthenv/fingerprint.py`: the environment's code without its docs, its data "
+            f"and the simulator / solver versions, plus each policy's own modules): environment "
+            f"`{(board.get('code_fingerprint') or 'unknown')[:10]}`; {same} of {total} runs were made by the "
+            f"current code of their policy")
     if stale:
         code += f", {len(stale)} by other code ({', '.join(stale[:8])}{', …' if len(stale) > 8 else ''})"
     if unknown:

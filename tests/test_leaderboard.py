@@ -78,8 +78,8 @@ def test_runs_made_by_other_code_are_reported_and_rerun_on_request(tiny_suite, t
     lb.run_suite(tiny_suite, ["pd"], str(tmp_path), workers=1, log=lambda m: None)
     path = tmp_path / "runs" / "tiny" / "pd__flat-S1.json"
     run = json.loads(path.read_text())
-    assert run["code_fingerprint"] == code_fingerprint()
-    assert "1 of 1 runs were made by that code." in (tmp_path / "leaderboard.md").read_text()
+    assert run["code_fingerprint"] == code_fingerprint("pd")
+    assert "1 of 1 runs were made by the current code of their policy." in (tmp_path / "leaderboard.md").read_text()
     run["code_fingerprint"] = "0" * 64  # as if an older version of the code had made it
     path.write_text(json.dumps(run))
     logs = []
@@ -89,7 +89,7 @@ def test_runs_made_by_other_code_are_reported_and_rerun_on_request(tiny_suite, t
     logs.clear()
     lb.run_suite(tiny_suite, ["pd"], str(tmp_path), workers=1, log=logs.append, rerun_stale=True)
     assert any("1 to run" in m for m in logs)
-    assert json.loads(path.read_text())["code_fingerprint"] == code_fingerprint()
+    assert json.loads(path.read_text())["code_fingerprint"] == code_fingerprint("pd")
 
 
 def test_documentation_edits_do_not_change_the_code_fingerprint():
@@ -99,3 +99,22 @@ def test_documentation_edits_do_not_change_the_code_fingerprint():
     documented = 'def f(x):\n    """Twice x (eq. 1)."""\n    # a comment\n    return 2 * x\n'
     assert source_digest(code) == source_digest(documented)
     assert source_digest(code) != source_digest("def f(x):\n    return 3 * x\n")
+
+
+def test_a_run_is_stale_only_when_its_own_policy_code_or_the_environment_changes():
+    # editing one baseline must not make every other policy's runs stale (a full re-run is ~50 min)
+    from prosthenv.fingerprint import code_fingerprint, policy_modules
+
+    mods = {p: {m.split(":", 1)[1] for m in policy_modules(p)}
+            for p in ("pd", "pd-mode", "vi-tuned", "idclfqp-sensor", "idclfqp-oracle", "adc", "passive")}
+    assert mods["pd"] == mods["pd-mode"] == {"pd.py"}
+    assert mods["vi-tuned"] == {"variable_impedance.py", "pd.py"}  # its ankle is pd's PDConfig
+    assert {"idclfqp.py", "desired.py"} <= mods["idclfqp-sensor"] and "pd.py" not in mods["idclfqp-sensor"]
+    assert "oracle.py" in mods["idclfqp-oracle"] and "oracle.py" not in mods["idclfqp-sensor"]
+    assert "adaptive.py" in mods["adc"] and "idclfqp.py" not in mods["adc"]
+    assert mods["passive"] == {"passive.py"}
+    assert "__init__.py" not in set().union(*mods.values())  # the registry (every import) is not a dependency
+    # the configuration a registry entry builds enters its policy's fingerprint
+    assert code_fingerprint("pd") != code_fingerprint("pd-mode")
+    assert code_fingerprint("impedance-fsm") != code_fingerprint("impedance-fsm-tuned")
+    assert code_fingerprint("idclfqp-sensor") != code_fingerprint("idclfqp-nosensor")
