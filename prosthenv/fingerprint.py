@@ -94,14 +94,18 @@ def _hash_files(h, files: list[tuple[str, str]]) -> None:
 @functools.lru_cache(maxsize=1)
 def env_fingerprint() -> str:
     """The environment part: the ``prosthenv`` package (without :data:`EXCLUDED`), its data and the versions."""
-    from prosthenv.evaluate import versions
-
     h = hashlib.sha256()
     _hash_files(h, _package_files((ENV_PACKAGE,)))
+    h.update(_versions_text().encode())
+    return h.hexdigest()
+
+
+def _versions_text() -> str:
+    from prosthenv.evaluate import versions
+
     v = versions()
     v.pop("prosthenv", None)  # the code itself is hashed
-    h.update(repr(sorted(v.items())).encode())
-    return h.hexdigest()
+    return repr(sorted(v.items()))
 
 
 def _module_key(module: str) -> str | None:
@@ -265,9 +269,9 @@ def policy_code_digest(policy: str) -> str:
 def code_fingerprint(policy: str | None = None) -> str:
     """The fingerprint of the code in this process: of everything (``policy`` None), or of what the runs of
     ``policy`` depend on — the environment and that policy's own code (computed once per policy)."""
-    if policy is None:
+    if policy is None:  # every package's files in one hash (the only fingerprint before stop 23)
         h = hashlib.sha256()
-        _hash_files(h, _package_files(POLICY_PACKAGES))
-        h.update(env_fingerprint().encode())
+        _hash_files(h, _package_files())
+        h.update(_versions_text().encode())
         return h.hexdigest()
     return hashlib.sha256(f"{env_fingerprint()}:{policy_code_digest(policy)}".encode()).hexdigest()

@@ -136,6 +136,33 @@ def _done(path: str, version: int, fingerprint: str | None = None, code: str | N
             and (code is None or doc.get("code_fingerprint") == code))
 
 
+def _write_atomic(doc: dict, path: str) -> None:
+    os.makedirs(os.path.dirname(path), exist_ok=True)
+    tmp = f"{path}.tmp{os.getpid()}"
+    with open(tmp, "w") as f:
+        json.dump(doc, f, indent=2)
+    os.replace(tmp, path)  # atomic: a run file is either complete or absent
+
+
+def restamp_if_same_code(path: str, policy: str) -> bool:
+    """Give a run file made by the very same code of every package (its whole-code fingerprint,
+    ``code_fingerprint_all``, or before per-policy fingerprints its ``code_fingerprint``, equals this
+    build's) the current per-policy fingerprint: identical code everywhere means identical code of the
+    policy, so the run stays current when some other policy's code changes later. True if it rewrote it."""
+    try:
+        with open(path) as f:
+            doc = json.load(f)
+    except (OSError, json.JSONDecodeError):
+        return False
+    code = code_fingerprint(policy)
+    whole = doc.get("code_fingerprint_all", doc.get("code_fingerprint"))
+    if doc.get("code_fingerprint") == code or whole != code_fingerprint():
+        return False
+    doc["code_fingerprint"], doc["code_fingerprint_all"] = code, whole
+    _write_atomic(doc, path)
+    return True
+
+
 def _run_one(job: tuple[str, str, str, dict, str, str | None, str | None, str]) -> tuple[str, str, float]:
     suite_name, policy, condition, spec, path, commit, fingerprint, code = job
     from prosthenv.evaluate import evaluate
@@ -148,12 +175,9 @@ def _run_one(job: tuple[str, str, str, dict, str, str | None, str | None, str]) 
     doc["git_commit"] = commit
     doc["policy_fingerprint"] = fingerprint
     doc["code_fingerprint"] = code
+    doc["code_fingerprint_all"] = code_fingerprint()
     doc["wall_time_s"] = time.perf_counter() - t0
-    os.makedirs(os.path.dirname(path), exist_ok=True)
-    tmp = f"{path}.tmp{os.getpid()}"
-    with open(tmp, "w") as f:
-        json.dump(doc, f, indent=2)
-    os.replace(tmp, path)  # atomic: a run file is either complete or absent
+    _write_atomic(doc, path)
     return policy, condition, doc["wall_time_s"]
 
 
@@ -175,6 +199,7 @@ def run_suite(suite_name: str, policies: list[str], out: str = "results", worker
             if not supports(policy, spec["env_id"], spec["env_kwargs"]):
                 continue  # e.g. a knee–ankle controller on the ankle-only transtibial id
             path = run_path(out, suite_name, policy, condition)
+            restamp_if_same_code(path, policy)
             if _done(path, suite["version"], fingerprint, code if rerun_stale else None):
                 skipped += 1
             else:

@@ -80,7 +80,7 @@ def test_runs_made_by_other_code_are_reported_and_rerun_on_request(tiny_suite, t
     run = json.loads(path.read_text())
     assert run["code_fingerprint"] == code_fingerprint("pd")
     assert "1 of 1 runs were made by the current code of their policy." in (tmp_path / "leaderboard.md").read_text()
-    run["code_fingerprint"] = "0" * 64  # as if an older version of the code had made it
+    run["code_fingerprint"] = run["code_fingerprint_all"] = "0" * 64  # as if an older version of the code had made it
     path.write_text(json.dumps(run))
     logs = []
     lb.run_suite(tiny_suite, ["pd"], str(tmp_path), workers=1, log=logs.append)  # reused, but reported
@@ -118,3 +118,20 @@ def test_a_run_is_stale_only_when_its_own_policy_code_or_the_environment_changes
     assert code_fingerprint("pd") != code_fingerprint("pd-mode")
     assert code_fingerprint("impedance-fsm") != code_fingerprint("impedance-fsm-tuned")
     assert code_fingerprint("idclfqp-sensor") != code_fingerprint("idclfqp-nosensor")
+
+
+def test_runs_made_by_identical_code_before_per_policy_fingerprints_stay_current(tiny_suite, tmp_path):
+    from prosthenv.fingerprint import code_fingerprint
+
+    lb.run_suite(tiny_suite, ["pd"], str(tmp_path), workers=1, log=lambda m: None)
+    path = tmp_path / "runs" / "tiny" / "pd__flat-S1.json"
+    run = json.loads(path.read_text())
+    assert run["code_fingerprint_all"] == code_fingerprint()
+    run["code_fingerprint"] = run.pop("code_fingerprint_all")  # as the leaderboard wrote it before stop 23
+    path.write_text(json.dumps(run))
+    logs = []
+    lb.run_suite(tiny_suite, ["pd"], str(tmp_path), workers=1, log=logs.append, rerun_stale=True)
+    assert any("nothing to recompute" in m for m in logs)  # the whole code was the same: not re-run
+    run = json.loads(path.read_text())
+    assert run["code_fingerprint"] == code_fingerprint("pd") and run["code_fingerprint_all"] == code_fingerprint()
+    assert "1 of 1 runs were made by the current code of their policy." in (tmp_path / "leaderboard.md").read_text()
