@@ -10,7 +10,8 @@ A run's fingerprint (:func:`code_fingerprint` with the policy's name) has two pa
   ``prosthenv.agents`` that the policy's factory is defined in or refers to, and every module of those
   packages they import, transitively (:func:`policy_modules`); the factory's own code and the values it
   closes over (a registry lambda's configuration); and the env kwargs the policy asks for
-  (``POLICY_ENV_KWARGS``). Trained agents (``sb3:``) take both packages whole.
+  (``POLICY_ENV_KWARGS``). Trained agents (``sb3:``) take the agents package whole, plus the modules of
+  the baseline their actions are a residual on.
 
 So editing one baseline makes only the runs of the policies that use it stale, and adding a policy makes
 none stale. Code is hashed as syntax trees without docstrings, comments or formatting, so editing
@@ -212,8 +213,15 @@ def policy_modules(policy: str) -> list[str]:
     """Keys (``package:path``) of the policy-package modules ``policy``'s runs depend on (see the module doc)."""
     from prosthenv.baselines import SB3_PREFIX, _REGISTRY
 
-    if policy.startswith(SB3_PREFIX):
-        return [k for k, _ in _package_files(POLICY_PACKAGES) if k.endswith(".py")]
+    if policy.startswith(SB3_PREFIX):  # the agents package, and the baseline its actions are a residual on
+        agents = [k for k, _ in _package_files((POLICY_PACKAGES[1],)) if k.endswith(".py")]
+        try:
+            from prosthenv.agents import agent_files, residual_of
+
+            baseline = residual_of(agent_files(policy[len(SB3_PREFIX):])["env_wrapper"])[0]
+        except Exception:  # an agent whose config cannot be read here: depend on every policy module
+            return [k for k, _ in _package_files(POLICY_PACKAGES) if k.endswith(".py")]
+        return sorted(set(agents) | set(policy_modules(baseline) if baseline else ()))
     if policy not in _REGISTRY:
         raise ValueError(f"unknown policy {policy!r}; registered: {sorted(_REGISTRY)}")
     return _closure(_defining_modules(policy))

@@ -1,6 +1,7 @@
 """The leaderboard is resumable: a finished run is never recomputed, and the tables are rebuilt."""
 
 import json
+from pathlib import Path
 
 import pytest
 
@@ -114,6 +115,9 @@ def test_a_run_is_stale_only_when_its_own_policy_code_or_the_environment_changes
     assert "adaptive.py" in mods["adc"] and "idclfqp.py" not in mods["adc"]
     assert mods["passive"] == {"passive.py"}
     assert "__init__.py" not in set().union(*mods.values())  # the registry (every import) is not a dependency
+    model = Path(__file__).resolve().parents[1] / "results" / "agents" / "ppo_residual_pd_S1" / "model.zip"
+    agent = {m.split(":", 1)[1] for m in policy_modules(f"sb3:{model}")}
+    assert {"policy.py", "wrappers.py", "pd.py"} <= agent and "idclfqp.py" not in agent  # a residual on pd
     # the configuration a registry entry builds enters its policy's fingerprint
     assert code_fingerprint("pd") != code_fingerprint("pd-mode")
     assert code_fingerprint("impedance-fsm") != code_fingerprint("impedance-fsm-tuned")
