@@ -9,12 +9,12 @@ with A19's published values (their sign convention: k, b ≤ 0 is a restoring sp
     q_e = (0.40,     1.0,    0.28) rad            (knee flexion +, as ours)
 
 ``vi-tuned`` (:data:`VI_TUNED`) is the same law re-tuned for our model, on training seeds only
-(``scripts/tune_vi.py``, four stages of random search on seeds 100–107, S1, then S1 and S2, ranked by
-strides walked, then knee RMSE): A19's stance stiffness and damping kept, the stance equilibrium
-0.40 → 0.259 rad (23° → 15°: the published bent-knee stance collapses), and the swing phases damped
-(A19's printed swing b are positive — negative damping) and stiffer (swing-back k −15.9 → −101 at
-0.91 rad, swing-forward k −25.3 → −141 at 0.15 rad): the published swing spring does not extend the
-shank in time for the next heel strike.
+(``scripts/tune_vi.py``, five stages of random search on seeds 100–107, S1, then S1 and S2, ranked by
+strides walked, then knee RMSE; stage 5 re-tuned for the current virtual human): A19's stance stiffness
+and damping kept, the stance equilibrium 0.40 → 0.265 rad (23° → 15°: the published bent-knee stance
+collapses), and the swing phases damped (A19's printed swing b are positive — negative damping) and
+stiffer (swing-back k −15.9 → −107 at 1.01 rad, swing-forward k −25.3 → −149 at 0.15 rad): the published
+swing spring does not extend the shank in time for the next heel strike.
 
 Phases from the device's domain estimate: stance; swing-back from toe-off until the knee starts to
 extend (q̇_knee < 0, latched); swing-forward until the next heel strike. A19's ankle is a PD made to
@@ -45,11 +45,12 @@ class VIConfig:
     ankle: PDConfig = PDConfig()
 
 
-VI_TUNED = VIConfig(k=(-250.81, -100.58417993040207, -141.399155535776),
-                    b=(-21.0, -13.726235495067868, -12.681357149892646),
-                    q_eq=(0.25895490666212007, 0.9148136002405058, 0.14952934891046177))
-"""``vi-tuned``: the best stage-4 candidate of ``python scripts/tune_vi.py`` (16/16 training episodes, S1 and
-S2 × seeds 100–107 × 40 strides; knee RMSE 0.189 rad, 1.65 m/s). Values as the search printed them."""
+VI_TUNED = VIConfig(k=(-250.81, -106.57208587617937, -148.71321659020137),
+                    b=(-21.0, -11.900289168596467, -11.923907543746932),
+                    q_eq=(0.2649351915960407, 1.0051589790046425, 0.14695916567199208))
+"""``vi-tuned``: the best stage-5 candidate of ``python scripts/tune_vi.py`` (stop 23, the current virtual
+human: 12/12 training episodes, S1 and S2 × seeds 100–105 × 40 strides; knee RMSE 0.196 rad, 1.52 m/s). The
+stage-4 winner shipped before walked 37.0 of 40 strides there on average. Values as the search printed them."""
 
 
 class VariableImpedancePolicy:

@@ -14,6 +14,10 @@ ranked by (mean strides walked, mean knee RMSE):
 4. ``--stage 4``: both subjects (the best of stage 3 fell on S2): the best 4 stage-3 candidates with the
    published stance k, b and 12 draws within ±15 % of them, stance k, b kept (seed 11); S1 and S2 ×
    seeds 100–107, 40 strides.
+5. ``--stage 5`` (stop 23: the virtual human changed since stage 4 and the stage-4 winner fell on 1 of 5
+   benchmark episodes on each subject): the stage-4 winner (the shipped ``vi-tuned`` until then), the next
+   3 of stage 4, and 12 draws within ±15 % of the winner, stance k, b kept (seed 23); S1 and S2 × seeds
+   100–105, 40 strides, with the current human.
 
 ``vi-tuned`` (:data:`prosthenv.baselines.variable_impedance.VI_TUNED`) is the best of stage 4: the
 published law with A19's stance stiffness and damping, re-tuned elsewhere. Each stage reads the previous
@@ -23,6 +27,7 @@ stage's output file.
     python scripts/tune_vi.py --stage 2 --out results/vi_tuning   # ≈ 2 min
     python scripts/tune_vi.py --stage 3 --out results/vi_tuning   # ≈ 5 min
     python scripts/tune_vi.py --stage 4 --out results/vi_tuning   # ≈ 8 min
+    python scripts/tune_vi.py --stage 5 --out results/vi_tuning   # ≈ 25 min (stage 4's file as input)
 """
 
 from __future__ import annotations
@@ -41,7 +46,8 @@ PUBLISHED_STANCE = {"k": -250.81, "b": -21.0}  # A19 eq. 40, stance
 STAGES = {1: {"seeds": (100, 101, 102), "strides": 10, "subjects": ("S1",)},
           2: {"seeds": tuple(range(100, 105)), "strides": 30, "subjects": ("S1",)},
           3: {"seeds": tuple(range(100, 108)), "strides": 40, "subjects": ("S1",)},
-          4: {"seeds": tuple(range(100, 108)), "strides": 40, "subjects": ("S1", "S2")}}
+          4: {"seeds": tuple(range(100, 108)), "strides": 40, "subjects": ("S1", "S2")},
+          5: {"seeds": tuple(range(100, 106)), "strides": 40, "subjects": ("S1", "S2")}}
 
 
 def episode(job: tuple[dict, int, int, str]) -> dict:
@@ -93,6 +99,9 @@ def candidates(stage: int, previous: list[dict]) -> list[dict]:
         for _ in range(10):
             out.append(with_published_stance(perturbed(tops[int(rng.integers(len(tops)))], rng, 0.15)))
         return out
+    if stage == 5:
+        rng, tops = np.random.default_rng(23), previous[:4]
+        return list(tops) + [with_published_stance(perturbed(tops[0], rng, 0.15)) for _ in range(12)]
     rng = np.random.default_rng(11)
     keep = [c for c in previous if keeps_published_stance(c)][:4]
     out = list(keep)
@@ -103,7 +112,7 @@ def candidates(stage: int, previous: list[dict]) -> list[dict]:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--stage", type=int, choices=(1, 2, 3, 4), required=True)
+    ap.add_argument("--stage", type=int, choices=tuple(STAGES), required=True)
     ap.add_argument("--out", default="results/vi_tuning")
     ap.add_argument("--workers", type=int, default=2)
     args = ap.parse_args()
@@ -132,7 +141,7 @@ def main() -> None:
     for r in rows[:8]:
         print(f"strides {r['strides']:5.2f}  knee RMSE {r['knee_rmse']:.4f}  speed {r['speed_mps']:.2f} m/s  "
               f"published stance {r['published_stance']!s:5}  {json.dumps(r['params'])}")
-    if args.stage == 4:
+    if args.stage >= 4:
         print("vi-tuned (the best; all keep the published stance k, b):", json.dumps(rows[0]["params"]))
 
 
