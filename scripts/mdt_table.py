@@ -8,7 +8,9 @@ resolution. Writes ``OUT/mdt.json`` and ``OUT/table.md``.
 
     python scripts/mdt_table.py --out results/disturbance [--policies a,b]
 
-``--policies`` re-runs only those rows; the other rows of an existing ``OUT/mdt.json`` are kept.
+``--policies`` re-runs only those rows; the other rows of an existing ``OUT/mdt.json`` are kept. Each row
+records its policy's code fingerprint (:func:`prosthenv.fingerprint.code_fingerprint`; rows written before
+stop 23 have none).
 """
 
 from __future__ import annotations
@@ -88,7 +90,9 @@ def main() -> None:
     t0 = time.perf_counter()
     with Pool(a.workers) as pool:
         results = pool.map(_task, tasks, chunksize=1)
-    doc: dict = {p: {} for p in policies}
+    from prosthenv.fingerprint import code_fingerprint
+
+    doc: dict = {p: {"code_fingerprint": code_fingerprint(p)} for p in policies}  # which code made the row
     for kind, p, out in results:
         doc[p][kind] = out
     doc_all = {"env_id": ENV, "env_kwargs": KW, "strides": a.strides, "wall_s": time.perf_counter() - t0,

@@ -6,7 +6,10 @@
 One :func:`prosthenv.evaluate.evaluate` call per condition — the same as ``prosthenv evaluate --policy P
 --env-kwargs '{"subject": "S1", ...condition}' --episodes 20 --strides 30 --seed 0``. Mode-aware policies
 (names ending in ``-mode``) get ``obs_mode="intent"``. Prints a markdown table as it goes; ``--out`` keeps
-the summaries (merged into an existing file, so conditions can be run in parallel processes).
+the summaries (merged into an existing file, so conditions can be run in parallel processes), each with
+the policy's code fingerprint (:func:`prosthenv.fingerprint.code_fingerprint`; rows written before stop 23
+have none). ``--stale-only`` runs only the conditions whose row in ``--out`` is missing or was made by other
+code, so a table is brought up to date after a change without re-running what did not change.
 """
 
 from __future__ import annotations
@@ -17,6 +20,7 @@ import os
 import time
 
 from prosthenv.evaluate import HEADLINE_FIELDS, evaluate, write_json
+from prosthenv.fingerprint import code_fingerprint
 
 CONDITIONS: dict[str, dict] = {
     "slope+8": {"terrain": {"type": "slope", "angle_deg": 8}},
@@ -44,11 +48,28 @@ def main() -> None:
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--subject", default="S1")
     ap.add_argument("--out", default="")
+    ap.add_argument("--stale-only", action="store_true",
+                    help="skip conditions whose row in --out was made by the current code with these settings")
     args = ap.parse_args()
     names = args.conditions.split(",")
     unknown = [n for n in names if n not in CONDITIONS]
     if unknown:
         raise SystemExit(f"unknown conditions {unknown}; allowed: {sorted(CONDITIONS)}")
+    code = code_fingerprint(args.policy)
+    if args.stale_only:
+        if not args.out:
+            raise SystemExit("--stale-only needs --out (the table whose rows are checked)")
+        rows = {}
+        if os.path.exists(args.out):
+            with open(args.out) as f:
+                rows = json.load(f).get(args.policy, {})
+        settings = {"episodes": args.episodes, "strides": args.strides, "seed": args.seed}
+        current = [n for n in names if rows.get(n, {}).get("code_fingerprint") == code
+                   and all(rows[n].get(k) == v for k, v in settings.items())
+                   and rows[n].get("env_kwargs", {}).get("subject") == args.subject]
+        if current:
+            print(f"current (skipped): {', '.join(current)}")
+        names = [n for n in names if n not in current]
     print("| condition | fall rate | strides (mean) | RMSE knee / ankle (rad) | speed (m/s) | wall s |")
     print("|---|---|---|---|---|---|")
     for name in names:
@@ -60,7 +81,8 @@ def main() -> None:
         s = d["summary"]
         row = {k: s[k] for k in HEADLINE_FIELDS}
         row.update(env_kwargs=kwargs, episodes=args.episodes, strides=args.strides, seed=args.seed,
-                   strides_per_episode=[e["strides"] for e in d["episodes"]], versions=d["versions"])
+                   strides_per_episode=[e["strides"] for e in d["episodes"]], versions=d["versions"],
+                   code_fingerprint=code)
         print(f"| {name} | {s['fall_rate']:.2f} | {s['strides_mean']:.1f} | {s['rmse_knee']:.3f} / "
               f"{s['rmse_ankle']:.3f} | {s['speed_mps']:.2f} | {time.time() - t0:.0f} |", flush=True)
         if args.out:  # read just before writing, so parallel runs on other conditions are kept
