@@ -20,14 +20,14 @@ from prosthenv.baselines.idclfqp import IDCLFQPConfig, IDCLFQPPolicy
 from prosthenv.baselines.oracle import OraclePolicy
 from prosthenv.baselines.impedance import OSL_PUBLISHED, TUNED, ImpedanceFSMConfig, ImpedanceFSMPolicy
 from prosthenv.baselines.passive import PassivePolicy
-from prosthenv.baselines.pd import PDConfig, PDPolicy
+from prosthenv.baselines.pd import PD_MODE, PDConfig, PDPolicy
 from prosthenv.baselines.rmraic import RMRAIC_H19, RMRAICConfig, RMRAICPolicy
 from prosthenv.baselines.variable_impedance import VI_TUNED, VariableImpedancePolicy
 
 _REGISTRY: dict[str, Callable[[gym.Env], Policy]] = {
     "passive": PassivePolicy,
     "pd": PDPolicy,
-    "pd-mode": lambda env: PDPolicy(env, PDConfig(mode_aware=True)),
+    "pd-mode": lambda env: PDPolicy(env, PD_MODE),
     "impedance-fsm": lambda env: ImpedanceFSMPolicy(env, OSL_PUBLISHED),
     "impedance-fsm-tuned": lambda env: ImpedanceFSMPolicy(env, TUNED),
 }

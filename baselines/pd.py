@@ -10,10 +10,12 @@ ankle (≥ 800) turned the late-stance plantarflexion reference into an over-str
 the walker 25–40 % above the target speed and into falls (measured, see results/STATUS.md).
 No gravity compensation or feedforward (the thesis's PD is "traditional").
 
-``pd-mode``: the same PD tracking the *terrain-appropriate* reference — the level reference from the
-observation plus the adaptation offsets of :mod:`prosthenv.adaptation` (``leg_offsets``) for the
-prosthesis's and the sound leg's current steps and the ramp ground angle that an intent-recognition
-front end reports (``obs_mode="intent"``).
+``pd-mode`` (:data:`PD_MODE`): the same PD tracking the *terrain-appropriate* reference — the level
+reference from the observation plus the adaptation offsets of :mod:`prosthenv.adaptation`
+(``leg_offsets``) for the prosthesis's and the sound leg's current steps and the ramp ground angle that
+an intent-recognition front end reports (``obs_mode="intent"``) — with a mode-scheduled stance ankle:
+800 N·m/rad while the terrain mode is level (flat, rough, the sine profile, every surface), `pd`'s 400 on
+ramps and stairs (stop 23, chosen on training seeds; results/STATUS.md "Stop 23").
 """
 
 from __future__ import annotations
@@ -37,6 +39,16 @@ class PDConfig:
     kp_swing: tuple[float, float] = (250.0, 150.0)
     kd_swing: tuple[float, float] = (12.0, 6.0)
     mode_aware: bool = False  # pd-mode: track the terrain-appropriate reference (needs obs_mode="intent")
+    #: Stance gains while the reported terrain mode is level (mode-aware only; None: ``kp_stance``).
+    kp_stance_level: tuple[float, float] | None = None
+
+
+PD_MODE = PDConfig(mode_aware=True, kp_stance_level=(1500.0, 800.0))
+"""``pd-mode``: a stiffer stance ankle on level ground. S1, ±2 cm rough ground, training seeds 100–139 ×
+30 strides: 9/40 falls with 400, 5/40 with 600, 2/40 with 800; on 10 training seeds × 30 strides 800 was
+fall-free on flat, grass, the sine profile (400: 1/10), track, rubber floor and sidewalk, and on flat S1 and
+S2 × 100 strides (6 training seeds each; 1.36 / 1.30 m/s), but fell 1/10 on −8° and on +3° (400: 0/10), so
+ramps and stairs keep 400."""
 
 
 class PDPolicy:
@@ -53,6 +65,9 @@ class PDPolicy:
         c = self.config
         self._gains = {True: (np.array(c.kp_stance), np.array(c.kd_stance)),
                        False: (np.array(c.kp_swing), np.array(c.kd_swing))}
+        self._kp_level = np.array(c.kp_stance_level if c.kp_stance_level is not None else c.kp_stance)
+        if c.kp_stance_level is not None and not c.mode_aware:
+            raise ValueError("kp_stance_level needs mode_aware=True (the terrain mode decides when it applies)")
         self._low, self._high = env.action_space.low, env.action_space.high
         # Ankle-only devices (TranstibialWalk-v0): the action is the last joint, the ankle.
         self._joints = slice(2 - env.action_space.shape[0], 2)
@@ -73,10 +88,13 @@ class PDPolicy:
     def predict(self, observation: np.ndarray, state: Any = None, episode_start: Any = None,
                 deterministic: bool = True) -> tuple[np.ndarray, Any]:
         o = np.asarray(observation, dtype=np.float64)
-        kp, kd = self._gains[bool(o[self._i_dom] > 0.5)]
+        stance = bool(o[self._i_dom] > 0.5)
+        kp, kd = self._gains[stance]
         qd, vd = o[self._i_qd], o[self._i_vd]
         if self.config.mode_aware:
             ctx = TerrainContext.from_intent(o[self._i_intent])
+            if stance and ctx.level:
+                kp = self._kp_level
             (own, other), s = ctx.steps[::-1], float(o[self._i_s])
             qd = qd + leg_offsets(own, other, ctx.alpha, s)[1:]
             vd = vd + leg_velocity_offsets(own, other, ctx.alpha, s, 1.0 / self._stride_time)[1:]

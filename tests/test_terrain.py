@@ -107,6 +107,28 @@ def test_pd_mode_needs_intent_and_terrain_info_is_reported():
     assert info["terrain"]["type"] == "slope" and info["mode"] == "level" and "surface" in info
 
 
+def test_pd_mode_stiffens_its_stance_ankle_on_level_ground_only():
+    """`pd-mode`'s stance ankle is 800 N·m/rad while the terrain mode is level, `pd`'s 400 on a ramp."""
+    from prosthenv.baselines import PDConfig, PDPolicy
+    from prosthenv.envs.observation import index
+
+    env = gym.make("prosthenv/TransfemoralWalk-v0", obs_mode="intent")
+    pol = make_policy("pd-mode", env)
+    o = np.zeros(env.observation_space.shape, dtype=np.float32)
+    o[index("domain", "intent")] = 1.0  # stance
+    o[index("ankle_angle", "intent")] = -0.01  # 0.01 rad below the (zero) desired angle
+    o[index("mode_level", "intent")] = o[index("sound_mode_level", "intent")] = 1.0
+    level = pol.predict(o)[0][1]
+    o[index("mode_level", "intent")], o[index("mode_ramp_up", "intent")] = 0.0, 1.0
+    o[index("ground_angle", "intent")] = 0.05
+    ramp = pol.predict(o)[0][1]  # the ramp rule also moves the desired ankle: compare with pd's gains
+    pd_ramp = PDPolicy(env, PDConfig(mode_aware=True)).predict(o)[0][1]
+    assert level == pytest.approx(8.0, rel=1e-5) and ramp == pytest.approx(pd_ramp, rel=1e-6)
+    with pytest.raises(ValueError, match="mode_aware"):
+        PDPolicy(env, PDConfig(kp_stance_level=(1500.0, 800.0)))
+    env.close()
+
+
 def test_walks_on_rough_ground_and_every_surface():
     """pd walks 8 strides on each named surface (seed 0) and on ±2 cm rough ground on at least two
     thirds of seeds 0–5 (rough ground is not fall-free: `pd-mode` falls on 0.15–0.3 of 30-stride
