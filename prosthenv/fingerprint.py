@@ -248,7 +248,7 @@ def _outside_sources(policy: str) -> list[str]:
         if top == "prosthenv" or top in sys.stdlib_module_names or name not in sys.modules:
             continue
         path = getattr(sys.modules[name], "__file__", None)
-        if path and path.endswith(".py") and "site-packages" not in path:
+        if path and path.endswith(".py") and not any(d in path for d in ("site-packages", "dist-packages")):
             out.append(f"{name}:{_file_digest(path)}")
     return out
 
