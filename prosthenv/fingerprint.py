@@ -28,11 +28,13 @@ import hashlib
 import importlib.util
 import inspect
 import os
+import sys
 import types
 
 #: Packages whose code and data enter a fingerprint: the environment, then the policies' packages.
 PACKAGES = ("prosthenv", "prosthenv.baselines", "prosthenv.agents")
 ENV_PACKAGE, POLICY_PACKAGES = PACKAGES[0], PACKAGES[1:]
+AGENTS_PACKAGE = PACKAGES[2]
 #: The policy registry's module (``baselines/__init__.py``): it imports every baseline.
 REGISTRY_MODULE = "prosthenv.baselines"
 #: Modules that only run, tabulate, plot or render runs: they cannot change a run's numbers.
@@ -57,6 +59,7 @@ def source_digest(text: str) -> str:
     return hashlib.sha256(ast.dump(tree, include_attributes=False).encode()).hexdigest()
 
 
+@functools.lru_cache(maxsize=None)
 def _package_root(name: str) -> str:
     spec = importlib.util.find_spec(name)  # locates the package without importing it (agents: torch)
     if spec is None or not spec.submodule_search_locations:
@@ -214,7 +217,7 @@ def policy_modules(policy: str) -> list[str]:
     from prosthenv.baselines import SB3_PREFIX, _REGISTRY
 
     if policy.startswith(SB3_PREFIX):  # the agents package, and the baseline its actions are a residual on
-        agents = [k for k, _ in _package_files((POLICY_PACKAGES[1],)) if k.endswith(".py")]
+        agents = [k for k, _ in _package_files((AGENTS_PACKAGE,)) if k.endswith(".py")]
         try:
             from prosthenv.agents import agent_files, residual_of
 
@@ -240,8 +243,6 @@ def _outside_sources(policy: str) -> list[str]:
     """Digests of the source files of modules outside :data:`PACKAGES` that define a registered policy
     (one added with :func:`prosthenv.baselines.register_policy` from a user's module; what those modules
     import is not followed). Installed libraries (numpy, gymnasium, …) are versioned, not hashed."""
-    import sys
-
     out = []
     for name in sorted(_defining_modules(policy)):
         top = name.split(".")[0]

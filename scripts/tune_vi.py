@@ -19,7 +19,7 @@ ranked by (mean strides walked, mean knee RMSE):
    3 of stage 4, and 12 draws within ±15 % of the winner, stance k, b kept (seed 23); S1 and S2 × seeds
    100–105, 40 strides, with the current human.
 
-``vi-tuned`` (:data:`prosthenv.baselines.variable_impedance.VI_TUNED`) is the best of stage 4: the
+``vi-tuned`` (:data:`prosthenv.baselines.variable_impedance.VI_TUNED`) is the best of stage 5: the
 published law with A19's stance stiffness and damping, re-tuned elsewhere. Each stage reads the previous
 stage's output file.
 
@@ -27,7 +27,7 @@ stage's output file.
     python scripts/tune_vi.py --stage 2 --out results/vi_tuning   # ≈ 2 min
     python scripts/tune_vi.py --stage 3 --out results/vi_tuning   # ≈ 5 min
     python scripts/tune_vi.py --stage 4 --out results/vi_tuning   # ≈ 8 min
-    python scripts/tune_vi.py --stage 5 --out results/vi_tuning   # ≈ 25 min (stage 4's file as input)
+    python scripts/tune_vi.py --stage 5 --out results/vi_tuning   # ≈ 13 min (stage 4's file as input)
 """
 
 from __future__ import annotations
