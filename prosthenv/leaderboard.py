@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import math
 import os
 import subprocess
 import sys
@@ -61,6 +62,33 @@ SUITES: dict[str, dict[str, Any]] = {
 }
 """Suites as data. Bump ``version`` whenever a suite's content changes (old runs are then redone).
 ``out``: the suite's default output folder (default ``results``)."""
+
+#: Thesis Table 9.1 (hardware, 6-domain gait; knee S1, knee S2, ankle S1, ankle S2 in rad), beside our runs
+#: of the same controllers (``../shared/reference/thesis-gehlhar-2023.md`` §4.5; "PD Control" is `pd`).
+THESIS_TABLE_9_1: dict[str, tuple[float, float, float, float]] = {
+    "idclfqp-sensor": (0.0228, 0.0230, 0.0179, 0.0150),
+    "idclfqp-nosensor": (0.0334, 0.0315, 0.0270, 0.0306),
+    "pd": (0.0242, 0.0250, 0.0494, 0.0316),
+}
+#: The conditions that Table 9.1's columns S1 / S2 are (full suite).
+TABLE_9_1_CONDITIONS = ("flat-S1", "flat-S2")
+
+
+def mean_cycle_rmse(gait_cycle: dict | None) -> dict[str, float | None]:
+    """RMSE of the *mean gait cycle* per joint [rad]: ``sqrt(mean_b (q̄_b − q̄ᵈ_b)²)`` over the run's phase bins
+    (mean angle and mean reference per bin, bins equal in phase), ``None`` unless every bin has samples.
+
+    This is how the thesis computes Table 9.1 (Ch. 9: "computed on the mean trajectory of 8 continuous step
+    cycles"), here on the mean over all of a run's strides. The per-step RMSE of :mod:`prosthenv.metrics` also
+    counts the stride-to-stride scatter around that mean; the mean cycle leaves it out (a mean over 8 cycles
+    keeps at most ``sd_b² / 8`` of it per bin)."""
+    out: dict[str, float | None] = {"knee": None, "ankle": None}
+    if not gait_cycle or min(gait_cycle.get("n") or [0]) <= 0:
+        return out
+    for joint in out:
+        err = [a - r for a, r in zip(gait_cycle[f"{joint}_mean"], gait_cycle[f"{joint}_ref_mean"])]
+        out[joint] = math.sqrt(sum(e * e for e in err) / len(err))
+    return out
 
 
 def default_out(suite: str) -> str:
@@ -256,7 +284,9 @@ def write_tables(suite_name: str, policies: list[str], out: str, fingerprints: d
             with open(path) as f:
                 doc = json.load(f)
             docs[condition][policy] = doc
+            cycle = mean_cycle_rmse(doc.get("gait_cycle"))
             rows.append({"policy": policy, **doc["summary"], "target_speed_mps": doc["target_speed_mps"],
+                         "rmse_mean_cycle_knee": cycle["knee"], "rmse_mean_cycle_ankle": cycle["ankle"],
                          "run": os.path.relpath(path, out), "git_commit": doc.get("git_commit"),
                          "code_fingerprint": doc.get("code_fingerprint")})
         rows.sort(key=lambda r: _score(r))
@@ -286,24 +316,57 @@ def regenerate_command(board: dict) -> str:
 def markdown(board: dict) -> str:
     fmt = lambda v, n=3: "–" if v is None else f"{v:.{n}f}"  # noqa: E731
     lines = [f"# Leaderboard — suite `{board['suite']}` v{board['version']}", "", board["description"], "",
-             "Ranked by fall rate, then knee + ankle RMSE (all phases). RMSE in rad; definitions in "
-             f"`prosthenv/metrics.py`. Regenerate: `{regenerate_command(board)}`.", ""]
+             "Ranked by fall rate, then knee + ankle RMSE (all phases). RMSE in rad, over control steps; definitions in "
+             "`prosthenv/metrics.py`. *Mean cycle*: the RMSE of the mean gait cycle over all strides, the thesis's "
+             f"Table 9.1 definition (`prosthenv.leaderboard.mean_cycle_rmse`). Regenerate: `{regenerate_command(board)}`.", ""]
     for condition, rows in board["conditions"].items():
         lines += [f"## {condition}", "",
                   "| # | policy | fall rate | strides | RMSE knee | RMSE ankle | knee stance / swing | "
-                  "ankle stance / swing | speed (target) m/s | CoT | torque RMS knee / ankle N·m | solve p50 µs |",
-                  "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+                  "ankle stance / swing | mean cycle knee / ankle | speed (target) m/s | CoT | torque RMS knee / ankle N·m | "
+                  "solve p50 µs |",
+                  "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
         for k, r in enumerate(rows, 1):
             lines.append(
                 f"| {k} | `{r['policy']}` | {r['fall_rate']:.2f} | {r['strides_mean']:.1f} | {fmt(r['rmse_knee'])} | "
                 f"{fmt(r['rmse_ankle'])} | {fmt(r['rmse_knee_stance'])} / {fmt(r['rmse_knee_swing'])} | "
-                f"{fmt(r['rmse_ankle_stance'])} / {fmt(r['rmse_ankle_swing'])} | {fmt(r['speed_mps'], 2)} "
+                f"{fmt(r['rmse_ankle_stance'])} / {fmt(r['rmse_ankle_swing'])} | "
+                f"{fmt(r.get('rmse_mean_cycle_knee'), 4)} / {fmt(r.get('rmse_mean_cycle_ankle'), 4)} | {fmt(r['speed_mps'], 2)} "
                 f"({r['target_speed_mps']:.2f}) | {fmt(r.get('cost_of_transport'))} | "
                 f"{fmt(r.get('torque_rms_knee'), 1)} / {fmt(r.get('torque_rms_ankle'), 1)} | "
                 f"{fmt(r.get('solve_time_us_p50'), 0)} |")
         lines.append("")
+    lines += table_9_1(board)
     lines += provenance(board)
     return "\n".join(lines)
+
+
+def table_9_1(board: dict) -> list[str]:
+    """The thesis's Table 9.1 layout (knee S1 / S2, ankle S1 / S2) for a suite with both flat conditions: per
+    policy the per-step RMSE with the mean-cycle RMSE (the thesis's definition) in brackets, fall-free runs only,
+    then the thesis's hardware rows (:data:`THESIS_TABLE_9_1`)."""
+    conds = board["conditions"]
+    if not all(c in conds for c in TABLE_9_1_CONDITIONS):
+        return []
+    by = {c: {r["policy"]: r for r in conds[c]} for c in TABLE_9_1_CONDITIONS}
+
+    def cell(r: dict | None, joint: str) -> str:
+        if r is None or r["fall_rate"] > 0 or r.get(f"rmse_{joint}") is None:
+            return "–"
+        cycle = r.get(f"rmse_mean_cycle_{joint}")
+        return f"{r[f'rmse_{joint}']:.4f}" + ("" if cycle is None else f" ({cycle:.4f})")
+
+    lines = ["## Thesis Table 9.1 format", "",
+             "Knee / ankle RMSE in rad on flat ground: per control step, and in brackets of the mean gait cycle (the "
+             "thesis's definition); – where the run fell. The thesis's rows are its hardware experiments (Ch. 9), "
+             "not simulation.", "",
+             "| controller | knee S1 | knee S2 | ankle S1 | ankle S2 |", "|---|---|---|---|---|"]
+    order = [r["policy"] for r in conds[TABLE_9_1_CONDITIONS[0]]]
+    for policy in order:
+        rows = [by[c].get(policy) for c in TABLE_9_1_CONDITIONS]
+        lines.append(f"| `{policy}` | " + " | ".join(cell(r, j) for j in ("knee", "ankle") for r in rows) + " |")
+    for policy, v in THESIS_TABLE_9_1.items():
+        lines.append(f"| thesis hardware, {policy.removeprefix('idclfqp-')} | " + " | ".join(f"{x:.4f}" for x in v) + " |")
+    return lines + [""]
 
 
 def provenance(board: dict) -> list[str]:

@@ -178,7 +178,7 @@ def _ci(r: dict, key: str, n: int = 3) -> str:
 
 
 COLUMNS = ("#", "policy", "fall rate [95 % CI]", "strides", "RMSE knee [CI]", "RMSE ankle [CI]",
-           "knee stance / swing", "ankle stance / swing", "speed (target) m/s", "CoT", "torque RMS knee / ankle N·m",
+           "knee stance / swing", "ankle stance / swing", "mean cycle knee / ankle", "speed (target) m/s", "CoT", "torque RMS knee / ankle N·m",
            "CLF relax. active", "solve p50 / p99 µs")
 
 
@@ -196,7 +196,8 @@ def html_page(board: dict, images: list[tuple[str, str]]) -> str:
              f"<h1>prosthenv leaderboard — suite <code>{e(board['suite'])}</code> v{board['version']}</h1>",
              f"<p>{e(board['description'])}. Ranked by fall rate, then knee + ankle RMSE (all phases, rad). "
              "Intervals: 95 % over seeds (Student-t; Wilson for the fall rate). CoT: prosthesis positive "
-             "work / (body weight × distance). Metric definitions: <code>prosthenv/metrics.py</code>. "
+             "work / (body weight × distance). Mean cycle: RMSE of the mean gait cycle over all strides (the "
+             "thesis's Table 9.1 definition). Metric definitions: <code>prosthenv/metrics.py</code>. "
              f"Regenerate: <code>prosthenv leaderboard --suite {e(board['suite'])}</code>.</p>"]
     for cond, rows in board["conditions"].items():
         parts.append(f'<h2 id="{e(cond)}">{e(cond)}</h2><table><tr>' + "".join(f"<th>{c}</th>" for c in COLUMNS) + "</tr>")
@@ -205,6 +206,7 @@ def html_page(board: dict, images: list[tuple[str, str]]) -> str:
                      f"{_fmt(r['rmse_knee'])}{_ci(r, 'knee_all')}", f"{_fmt(r['rmse_ankle'])}{_ci(r, 'ankle_all')}",
                      f"{_fmt(r['rmse_knee_stance'])} / {_fmt(r['rmse_knee_swing'])}",
                      f"{_fmt(r['rmse_ankle_stance'])} / {_fmt(r['rmse_ankle_swing'])}",
+                     f"{_fmt(r.get('rmse_mean_cycle_knee'), 4)} / {_fmt(r.get('rmse_mean_cycle_ankle'), 4)}",
                      f"{_fmt(r['speed_mps'], 2)} ({r['target_speed_mps']:.2f})", _fmt(r.get("cost_of_transport")),
                      f"{_fmt(r.get('torque_rms_knee'), 1)} / {_fmt(r.get('torque_rms_ankle'), 1)}",
                      _fmt(r.get("clf_relaxation_active"), 2),

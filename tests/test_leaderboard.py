@@ -139,3 +139,35 @@ def test_runs_made_by_identical_code_before_per_policy_fingerprints_stay_current
     run = json.loads(path.read_text())
     assert run["code_fingerprint"] == code_fingerprint("pd") and run["code_fingerprint_all"] == code_fingerprint()
     assert "1 of 1 runs were made by the current code of their policy." in (tmp_path / "leaderboard.md").read_text()
+
+
+def _cycle(bins: int, knee_err: list[float], ankle_err: float, scatter: float = 0.0) -> dict:
+    ref = [0.1 * b for b in range(bins)]
+    return {"bins": bins, "n": [10] * bins, "knee_mean": [r + e for r, e in zip(ref, knee_err)], "knee_ref_mean": ref,
+            "ankle_mean": [r + ankle_err for r in ref], "ankle_ref_mean": ref,
+            "knee_sd": [scatter] * bins, "ankle_sd": [scatter] * bins}
+
+
+def test_mean_cycle_rmse_is_the_rms_of_the_mean_cycles_error_and_ignores_stride_scatter():
+    # a bias of +0.02 on half the bins and -0.02 on the others: RMS 0.02, whatever the scatter around the mean
+    cycle = _cycle(4, [0.02, -0.02, 0.02, -0.02], 0.01, scatter=0.5)
+    out = lb.mean_cycle_rmse(cycle)
+    assert out["knee"] == pytest.approx(0.02) and out["ankle"] == pytest.approx(0.01)
+    cycle["n"][2] = 0  # a phase bin the run never reached: no mean cycle
+    assert lb.mean_cycle_rmse(cycle) == {"knee": None, "ankle": None}
+    assert lb.mean_cycle_rmse(None) == {"knee": None, "ankle": None}
+
+
+def test_full_suite_tables_show_the_thesis_table_9_1_beside_the_thesis_hardware_rows():
+    def row(policy, fall, knee, ankle):
+        return {"policy": policy, "fall_rate": fall, "rmse_knee": knee, "rmse_ankle": ankle,
+                "rmse_mean_cycle_knee": knee / 2, "rmse_mean_cycle_ankle": ankle / 2}
+
+    board = {"conditions": {"flat-S1": [row("idclfqp-sensor", 0.0, 0.011, 0.036), row("vi", 1.0, 0.5, 0.4)],
+                            "flat-S2": [row("idclfqp-sensor", 0.0, 0.008, 0.065), row("vi", 0.2, 0.3, 0.2)]}}
+    lines = lb.table_9_1(board)
+    sensor = next(x for x in lines if x.startswith("| `idclfqp-sensor`"))
+    assert sensor == "| `idclfqp-sensor` | 0.0110 (0.0055) | 0.0080 (0.0040) | 0.0360 (0.0180) | 0.0650 (0.0325) |"
+    assert next(x for x in lines if x.startswith("| `vi`")) == "| `vi` | – | – | – | – |"  # runs with falls: no entry
+    assert "| thesis hardware, sensor | 0.0228 | 0.0230 | 0.0179 | 0.0150 |" in lines
+    assert lb.table_9_1({"conditions": {"tt-flat-S1": []}}) == []  # other suites: no such section
