@@ -105,6 +105,23 @@ def test_gait_profile_script_bins_the_walk_against_the_reference(tmp_path):
     assert "sound heel strikes" in r.stdout and "work per stride" in r.stdout
 
 
+def test_gait_events_script_finds_double_support_and_no_flight_in_pds_walk(tmp_path):
+    """``scripts/gait_events.py`` (diagnosis tool): `pd`'s walk is a walk — both feet on the ground for part
+    of every stride, never neither — and the sound foot lands after the reference's 0.50."""
+    import json
+    from pathlib import Path
+
+    script = Path(__file__).resolve().parents[1] / "scripts" / "gait_events.py"
+    out = tmp_path / "events.json"
+    r = subprocess.run([sys.executable, str(script), "--policies", "pd", "--subjects", "S1", "--seeds", "1",
+                        "--strides", "5", "--out", str(out)], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    (row,) = json.loads(out.read_text())["summary"]
+    assert row["falls"] == 0 and row["flight"] == 0.0 and row["double"] > 0.08
+    assert 0.50 < row["sound_landing"] < 0.62  # before the prosthesis's toe-off
+    assert "| `pd` | S1 | 0/1 |" in r.stdout
+
+
 def test_phase_consistency_script_compares_device_and_geometric_phase():
     """``scripts/phase_consistency.py`` (diagnosis tool): one row per 0.05 bin of the stance phase, with the
     geometric phase rising through stance, and the mean offset between the two phases."""
