@@ -88,6 +88,12 @@ VARIANTS = ("nosensor", "forceest", "sensor", "ess")
 #: whole external force estimated) runs at the ``sensor`` variant's ε: it knows as much
 #: (results/STATUS.md, "Stop 21").
 DEFAULT_EPS = {"nosensor": 0.02, "forceest": 0.01, "forceest-holonomic": 0.03, "sensor": 0.01, "ess": 0.012}
+#: The control period [s] the :data:`DEFAULT_EPS` values were tuned at (200 Hz). A defaulted ε scales with
+#: the env's period, ε ∝ Δt, which keeps K_d·Δt = 2Δt/ε — the discrete loop's margin — where it was tuned.
+#: At the thesis's 166 Hz hardware rate (``TransfemoralWalkRealistic-v0``) the unscaled ``sensor`` ε = 0.01
+#: (K_d·Δt = 1.2) fell on 2 of 3 S1 seeds within 0–1 strides, as did ``forceest``; scaled (0.012) both
+#: walked 5 of 5 × 15 strides, with the preset's sensor noise and delays too (results/STATUS.md, "Stop 24").
+EPS_TUNED_DT = 1.0 / 200.0
 NQ, NU, NL = 5, 2, 3
 NY = NQ + NU + NL + 1  # + ζ
 
@@ -99,6 +105,8 @@ class IDCLFQPConfig:
     variant: str = "sensor"
     #: RES-CLF ε (rate ~ 1/ε); None → the variant's default in :data:`DEFAULT_EPS`.
     eps: float | None = None
+    #: Scale ε with the control period (:meth:`eps_at`); None → True for a defaulted ε, False for a given one.
+    scale_eps: bool | None = None
     q_weights: tuple[float, float] = (1.0, 1.0)  # CARE Q = diag(q_y I, q_v I)
     kp: float | None = None  # ν_pd gains [1/s², 1/s]; default 1/ε², 2/ε (critically damped)
     kd: float | None = None
@@ -134,10 +142,19 @@ class IDCLFQPConfig:
         moment are known (measured, or inside the force estimate) and only the horizontal force is solved."""
         return not (self.measured_ground or (self.variant == "forceest" and self.estimate_ground))
 
+    def eps_at(self, dt: float) -> float:
+        """ε at the control period ``dt`` [s]: ``eps · dt / EPS_TUNED_DT`` if :attr:`scale_eps`, else ``eps``
+        (see :data:`EPS_TUNED_DT`; at 200 Hz the factor is exactly 1)."""
+        if dt <= 0.0:
+            raise ValueError(f"control period must be > 0, got {dt}")
+        return self.eps * (dt / EPS_TUNED_DT) if self.scale_eps else self.eps
+
     def __post_init__(self) -> None:
         if self.variant not in VARIANTS:
             raise ValueError(f"unknown ID-CLF-QP variant {self.variant!r}; allowed: {VARIANTS}")
         holonomic_estimate = self.variant == "forceest" and self.holonomic_ground
+        if self.scale_eps is None:
+            object.__setattr__(self, "scale_eps", self.eps is None)
         if self.eps is None:
             object.__setattr__(self, "eps", DEFAULT_EPS["forceest-holonomic" if holonomic_estimate else self.variant])
         if self.estimate_gain is None:
@@ -171,10 +188,11 @@ class OutputCLF:
 
     def __init__(self, reference: GaitReference, dt: float, config: "IDCLFQPConfig", mode: str = "prosthesis") -> None:
         self.reference, self.dt = reference, dt
-        self.P_eps, gamma = res_clf(config.eps, config.q_weights)
-        self.rate = gamma / config.eps  # λ_min(Q) / (ε λ_max(P))
-        self.kp = config.kp if config.kp is not None else 1.0 / config.eps**2
-        self.kd = config.kd if config.kd is not None else 2.0 / config.eps
+        self.eps = eps = config.eps_at(dt)
+        self.P_eps, gamma = res_clf(eps, config.q_weights)
+        self.rate = gamma / eps  # λ_min(Q) / (ε λ_max(P))
+        self.kp = config.kp if config.kp is not None else 1.0 / eps**2
+        self.kd = config.kd if config.kd is not None else 2.0 / eps
         self.desired = DesiredJoints(reference, dt, mode)
 
     def reset(self) -> None:

@@ -39,6 +39,11 @@ TERRAIN_CONDITIONS = {
     "grass-S1": {"env_id": _E, "env_kwargs": {"subject": "S1", "surface": "grass"}},
     "sidewalk-S1": {"env_id": _E, "env_kwargs": {"subject": "S1", "surface": "sidewalk"}},
 }
+_R = "prosthenv/TransfemoralWalkRealistic-v0"  # the thesis's hardware loop: 166 Hz control, its sensors' rates
+REALISTIC_CONDITIONS = {
+    "realistic-S1": {"env_id": _R, "env_kwargs": {"subject": "S1"}},
+    "realistic-S2": {"env_id": _R, "env_kwargs": {"subject": "S2"}},
+}
 _TT = "prosthenv/TranstibialWalk-v0"
 TRANSTIBIAL_CONDITIONS = {
     "tt-flat-S1": {"env_id": _TT, "env_kwargs": {"subject": "S1"}},
@@ -57,6 +62,11 @@ SUITES: dict[str, dict[str, Any]] = {
                     "description": "TranstibialWalk-v0 (powered ankle, Heidarzadeh et al. 2019), S1: flat, the "
                                    "0.04 sin(2x) profile, and flat with the series-elastic actuator; 5 episodes "
                                    "of at most 20 strides"},
+    "realistic": {"version": 1, "stem": "leaderboard_realistic", "episodes": 5, "seed": 0, "strides": 100,
+                  "conditions": REALISTIC_CONDITIONS, "table_9_1": tuple(REALISTIC_CONDITIONS),
+                  "description": "the full suite on TransfemoralWalkRealistic-v0 — the thesis's hardware loop: 166 Hz "
+                                 "control, insole 200 Hz with 5 ms delay, IMU 750 Hz, sensor noise and bias "
+                                 "(prosthenv/sensors.py) — S1 and S2, 5 episodes of at most 100 strides"},
     "terrain": {"version": 1, "stem": "leaderboard_terrain", "episodes": 3, "seed": 0, "strides": 20, "conditions": TERRAIN_CONDITIONS,
                 "description": "S1 on ±2 cm rough ground, ±3° ramps, grass and sidewalk; 3 episodes of at most 20 strides"},
 }
@@ -70,7 +80,7 @@ THESIS_TABLE_9_1: dict[str, tuple[float, float, float, float]] = {
     "idclfqp-nosensor": (0.0334, 0.0315, 0.0270, 0.0306),
     "pd": (0.0242, 0.0250, 0.0494, 0.0316),
 }
-#: The conditions that Table 9.1's columns S1 / S2 are (full suite).
+#: The conditions that Table 9.1's columns S1 / S2 are (full suite; a suite may name its own, key ``table_9_1``).
 TABLE_9_1_CONDITIONS = ("flat-S1", "flat-S2")
 
 
@@ -345,9 +355,10 @@ def table_9_1(board: dict) -> list[str]:
     policy the per-step RMSE with the mean-cycle RMSE (the thesis's definition) in brackets, fall-free runs only,
     then the thesis's hardware rows (:data:`THESIS_TABLE_9_1`)."""
     conds = board["conditions"]
-    if not all(c in conds for c in TABLE_9_1_CONDITIONS):
+    columns = SUITES.get(board.get("suite"), {}).get("table_9_1", TABLE_9_1_CONDITIONS)
+    if not all(c in conds for c in columns):
         return []
-    by = {c: {r["policy"]: r for r in conds[c]} for c in TABLE_9_1_CONDITIONS}
+    by = {c: {r["policy"]: r for r in conds[c]} for c in columns}
 
     def cell(r: dict | None, joint: str) -> str:
         if r is None or r["fall_rate"] > 0 or r.get(f"rmse_{joint}") is None:
@@ -356,13 +367,13 @@ def table_9_1(board: dict) -> list[str]:
         return f"{r[f'rmse_{joint}']:.4f}" + ("" if cycle is None else f" ({cycle:.4f})")
 
     lines = ["## Thesis Table 9.1 format", "",
-             "Knee / ankle RMSE in rad on flat ground: per control step, and in brackets of the mean gait cycle (the "
+             f"Knee / ankle RMSE in rad, S1 / S2 = `{columns[0]}` / `{columns[1]}`: per control step, and in brackets of the mean gait cycle (the "
              "thesis's definition); – where the run fell. The thesis's rows are its hardware experiments (Ch. 9), "
              "not simulation.", "",
              "| controller | knee S1 | knee S2 | ankle S1 | ankle S2 |", "|---|---|---|---|---|"]
-    order = [r["policy"] for r in conds[TABLE_9_1_CONDITIONS[0]]]
+    order = [r["policy"] for r in conds[columns[0]]]
     for policy in order:
-        rows = [by[c].get(policy) for c in TABLE_9_1_CONDITIONS]
+        rows = [by[c].get(policy) for c in columns]
         lines.append(f"| `{policy}` | " + " | ".join(cell(r, j) for j in ("knee", "ankle") for r in rows) + " |")
     for policy, v in THESIS_TABLE_9_1.items():
         lines.append(f"| thesis hardware, {policy.removeprefix('idclfqp-')} | " + " | ".join(f"{x:.4f}" for x in v) + " |")

@@ -105,3 +105,19 @@ def test_oracle_requires_the_privileged_observation_and_walks():
     doc = evaluate("idclfqp-oracle", "prosthenv/TransfemoralWalk-v0", {"obs_mode": "full"}, episodes=1,
                    strides=3, seed=0)
     assert not doc["episodes"][0]["fell"] and doc["episodes"][0]["strides"] == 3
+
+
+def test_default_eps_scales_with_the_control_period_and_the_sensor_variant_walks_at_the_thesis_rate():
+    """ε defaults were tuned at 200 Hz; at the thesis's 166 Hz hardware loop they scale with the period (the
+    unscaled ε = 0.01 fell in the first stride on this seed); an ε given explicitly is used as given."""
+    from prosthenv.baselines.idclfqp import DEFAULT_EPS, EPS_TUNED_DT
+
+    c = IDCLFQPConfig(variant="sensor")
+    assert c.eps_at(EPS_TUNED_DT) == DEFAULT_EPS["sensor"]  # bitwise: the committed 200 Hz runs are unchanged
+    assert c.eps_at(0.006) == pytest.approx(1.2 * DEFAULT_EPS["sensor"])
+    assert IDCLFQPConfig(variant="sensor", eps=0.01).eps_at(0.006) == 0.01
+    with pytest.raises(ValueError, match="period"):
+        c.eps_at(0.0)
+    r = evaluate("idclfqp-sensor", "prosthenv/TransfemoralWalk-v0", {"subject": "S1", "control_hz": 1000.0 / 6},
+                 episodes=1, strides=3, seed=1)
+    assert r["summary"]["fall_rate"] == 0.0 and r["summary"]["rmse_knee"] < 0.05
