@@ -121,3 +121,23 @@ def test_default_eps_scales_with_the_control_period_and_the_sensor_variant_walks
     r = evaluate("idclfqp-sensor", "prosthenv/TransfemoralWalk-v0", {"subject": "S1", "control_hz": 1000.0 / 6},
                  episodes=1, strides=3, seed=1)
     assert r["summary"]["fall_rate"] == 0.0 and r["summary"]["rmse_knee"] < 0.05
+
+
+@pytest.mark.xfail(strict=True, reason="known gap (results/STATUS.md, stop 24): the ID-CLF-QP walker vaults over "
+                                       "the stiffly tracked prosthesis and has a flight phase every stride")
+def test_the_sensor_variants_walk_always_has_a_foot_on_the_ground():
+    """A walk has no flight phase. Strict xfail: when the virtual human or the controller is fixed this
+    passes, and the mark has to go."""
+    env = gym.make("prosthenv/TransfemoralWalk-v0", subject="S1", max_strides=6)
+    pol = make_policy("idclfqp-sensor", env)
+    obs, _ = env.reset(seed=0)
+    pol.reset()
+    u, airborne = env.unwrapped, 0
+    while True:
+        obs, _, term, trunc, info = env.step(pol.predict(obs)[0])
+        if info["strides"] >= 2:  # after the start transient
+            airborne += u._contacts.force[:, 1].sum() < 0.02 * info["weight"]
+        if term or trunc:
+            break
+    env.close()
+    assert not term and airborne == 0
