@@ -188,7 +188,7 @@ class OutputCLF:
 
     def __init__(self, reference: GaitReference, dt: float, config: "IDCLFQPConfig", mode: str = "prosthesis") -> None:
         self.reference, self.dt = reference, dt
-        self.eps = eps = config.eps_at(dt)
+        self.eps = eps = config.eps_at(dt)  # the ε in effect at this control period (for diagnostics)
         self.P_eps, gamma = res_clf(eps, config.q_weights)
         self.rate = gamma / eps  # λ_min(Q) / (ε λ_max(P))
         self.kp = config.kp if config.kp is not None else 1.0 / eps**2

@@ -48,8 +48,10 @@ def support_pattern(policy: str, subject: str, seed: int, strides: int,
             double += sound and pros
             if not (sound or pros):
                 run += 1
-            elif run:
-                flights, run = flights + 1, (durations.append(run * u.dt) or 0)
+            elif run:  # a flight just ended
+                flights += 1
+                durations.append(run * u.dt)
+                run = 0
             if sound and not sound_prev:
                 landings.append(float(u.phase.s))
         sound_prev = sound
