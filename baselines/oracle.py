@@ -82,10 +82,31 @@ class OraclePolicy:
         self._P0[iF, iF] = 2.0 * c.sigma_lambda * np.eye(NF)
         self._P0[-1, -1] = 2.0 * c.sigma_zeta
         self._reg_qdd = 1e-8 * np.eye(NQ)  # added after the contact terms (keeps the summation order)
+        self._A_mask = self._structural_mask(A)
         self.reset()
 
+    def _structural_mask(self, A: np.ndarray) -> np.ndarray:
+        """Entries of the constraint matrix that can be nonzero, from the kinematic tree.
+
+        M_ij is structurally zero unless one of dof i, j supports the other (CRBA), and a contact
+        point's Jacobian column j is zero unless dof j supports that point. Passing this pattern to osqp
+        instead of a dense one shrinks its KKT system about 4× (the bound rows are an identity)."""
+        m = self.model
+        joint_of = [next(j for j in range(1, m.njoints) if m.idx_vs[j] == i) for i in range(NQ)]
+        supports = [set(m.supports[j]) for j in range(m.njoints)]
+        mask = A != 0.0
+        for i in range(NQ):
+            for j in range(NQ):
+                mask[i, j] = joint_of[i] in supports[joint_of[j]] or joint_of[j] in supports[joint_of[i]]
+        for k, fid in enumerate(self.frames):
+            sup = supports[m.frames[fid].parentJoint]
+            for j in range(NQ):
+                mask[j, NQ + NU + 2 * k:NQ + NU + 2 * k + 2] = joint_of[j] in sup
+        mask[NQ, 7:9] = True  # the CLF row's L_G V
+        return mask
+
     def reset(self) -> None:
-        self.qp = DenseQP(np.eye(NY), np.ones((self._m, NY)), self._l, self._u)
+        self.qp = DenseQP(np.eye(NY), self._A_mask.astype(float), self._l, self._u, A_mask=self._A_mask)
         self.outputs.reset()
         self.qp_failures = 0
         self._last = np.zeros(NY)

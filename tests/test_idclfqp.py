@@ -107,6 +107,23 @@ def test_oracle_requires_the_privileged_observation_and_walks():
     assert not doc["episodes"][0]["fell"] and doc["episodes"][0]["strides"] == 3
 
 
+def test_oracle_constraint_matrix_never_leaves_its_structural_sparsity_pattern():
+    """The oracle hands osqp only the entries its kinematic tree allows; an entry outside that pattern would
+    be silently dropped from the QP, so it must be exactly zero on every step (both legs in contact)."""
+    env = gym.make("prosthenv/TransfemoralWalk-v0", obs_mode="full", max_strides=2)
+    pol = make_policy("idclfqp-oracle", env)
+    obs, _ = env.reset(seed=2)
+    pol.reset()
+    assert pol._A_mask.sum() < 0.3 * pol._A_mask.size
+    for _ in range(300):
+        a = pol.predict(obs)[0]
+        assert not np.any(pol._A[~pol._A_mask])
+        obs, _, term, trunc, _ = env.step(a)
+        if term or trunc:
+            break
+    env.close()
+
+
 def test_default_eps_scales_with_the_control_period_and_the_sensor_variant_walks_at_the_thesis_rate():
     """ε defaults were tuned at 200 Hz; at the thesis's 166 Hz hardware loop they scale with the period (the
     unscaled ε = 0.01 fell in the first stride on this seed); an ε given explicitly is used as given."""
