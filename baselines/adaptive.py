@@ -86,6 +86,7 @@ class AdaptiveConfig:
     accel_smoothing: float = 0.1  # low-pass of the socket acceleration estimate (ours)
     log_every: int = 10  # control steps between logged estimates
     ankle: str = "pd"  # "pd": the ankle is the `pd` baseline's PD (as A19's hardware); "law": the ankle too
+    scale_kd: bool = True  # K_d scales with the control period (:meth:`gains_at`, :data:`GAINS_TUNED_DT`)
 
     def __post_init__(self) -> None:
         if self.law not in LAW_NAMES:
@@ -98,8 +99,30 @@ class AdaptiveConfig:
         if self.law in ("rsac", "rsc") and (self.stance.phi <= 0 or self.swing.phi <= 0):
             raise ValueError(f"{self.law} needs a boundary layer phi > 0 in both domains")
 
+    def gains_at(self, dt: float) -> dict[bool, DomainGains]:
+        """Per-domain gains at the control period ``dt`` [s], keyed by ``stance``: K_d · GAINS_TUNED_DT / dt
+        if :attr:`scale_kd` (exactly the tabled gains at 200 Hz), so that K_d·Δt/J, the knee loop's
+        per-step damping, is the one tuned (:data:`GAINS_TUNED_DT`)."""
+        if dt <= 0.0:
+            raise ValueError(f"control period must be > 0, got {dt}")
+        if not self.scale_kd:
+            return {True: self.stance, False: self.swing}
+        r = GAINS_TUNED_DT / dt
+        return {stance: replace(g, kd=g.kd * r) for stance, g in ((True, self.stance), (False, self.swing))}
+
 
 LAW_NAMES = ("adc", "rsac", "aic", "rsc", "rpc")
+
+GAINS_TUNED_DT = 1.0 / 200.0
+"""Control period the gains below were tuned at (Table II's and our re-tunes). There the knee loop's
+per-step damping K_d·Δt/J is close to the discrete-time limit: at the thesis's 166 Hz the same K_d makes
+the knee torque alternate sign step to step (``aic``: high-frequency torque 40 N·m against 5 at 200 Hz)
+and ``aic`` falls on 3 of 3 training seeds even with ideal sensors. ``scale_kd`` multiplies K_d by Δt₀/Δt
+(at 200 Hz exactly 1; Λ, γ, φ kept; scaling Λ as well tracked worse and fell more). On
+``TransfemoralWalkRealistic-v0`` (166 Hz, the thesis's sensors), S1 training seeds 100–114 × 30 strides,
+falls without / with it: ``aic`` 14 / 2, ``rsac`` 10 / 4, ``rpc`` 10 / 3, ``adc`` 2 / 2; ``rsc`` 0 / 1 (its
+saturated feedback K_d·sat(s/φ) is bounded whatever the rate, and scaled it tracked worse, knee 0.040 against
+0.029 rad), so ``rsc`` keeps its K_d (``results/STATUS.md``, stop 25)."""
 
 STANCE_GAMMA = 1000.0
 """Re-tuned stance γ of ADC / RSAC / AIC (Table II: 0.01 / 0.1 / 0.1; now equal to the published swing
@@ -129,12 +152,14 @@ Chosen on training seeds only (stance γ 10000; seeds 100–109 × 100 strides, 
 1000 → 10/10 / 0.055, 3000 → 2/10 / 0.035, **10000 → 1/10 / 0.024**, 30000 → 3/10 / 0.029; over 40 strides
 (seeds 100–119) 10000 falls 2/20 (knee 0.0287), as the published 1000 did (2/20, 0.0273)."""
 
-#: A19 Table II, simulation column (stance, non-stance), stance γ of the adaptive laws and AIC's swing γ re-tuned (above).
+#: A19 Table II, simulation column (stance, non-stance), stance γ of the adaptive laws and AIC's swing γ re-tuned
+#: (above); K_d rate-scaled except for ``rsc`` (:data:`GAINS_TUNED_DT`).
 LAWS: dict[str, AdaptiveConfig] = {
     "adc": AdaptiveConfig("adc", DomainGains(40.0, 40.0, STANCE_GAMMA), DomainGains(40.0, 40.0, 1000.0)),
     "rsac": AdaptiveConfig("rsac", DomainGains(40.0, 100.0, RSAC_STANCE_GAMMA, 2.0), DomainGains(40.0, 100.0, 1000.0, 2.0)),
     "aic": AdaptiveConfig("aic", DomainGains(30.0, 40.0, AIC_STANCE_GAMMA), DomainGains(30.0, 40.0, AIC_SWING_GAMMA)),
-    "rsc": AdaptiveConfig("rsc", DomainGains(50.0, 50.0, math.inf, 0.5), DomainGains(30.0, 30.0, math.inf, 0.5)),
+    "rsc": AdaptiveConfig("rsc", DomainGains(50.0, 50.0, math.inf, 0.5), DomainGains(30.0, 30.0, math.inf, 0.5),
+                          scale_kd=False),
     "rpc": AdaptiveConfig("rpc", DomainGains(30.0, 40.0), DomainGains(10.0, 20.0)),
 }
 
@@ -183,6 +208,7 @@ class AdaptivePolicy:
         self._p_norm = float(np.linalg.norm(self.p_true))
         self._rpc_rho = config.rpc_rho * float(np.linalg.norm(self.p0))  # RPC bound ρ on ‖p̃‖
         self.dt = float(u.dt)
+        self._gains = config.gains_at(self.dt)
         mode = getattr(u, "obs_mode", "prosthesis")
         names = ("knee_angle", "ankle_angle", "knee_velocity", "ankle_velocity", "imu_pitch", "imu_pitch_rate",
                  "imu_acc_x", "imu_acc_z", "domain")
@@ -223,7 +249,7 @@ class AdaptivePolicy:
         if stance != self._stance:
             self.integral[:] = 0.0  # AIC: the integral restarts with each domain (ours)
             self._stance = stance
-        g = c.stance if stance else c.swing
+        g = self._gains[stance]
         qj = np.array([o[i["knee_angle"]], o[i["ankle_angle"]]])
         vj = np.array([o[i["knee_velocity"]], o[i["ankle_velocity"]]])
         qd, vd, ad = self.desired(o)

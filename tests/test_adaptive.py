@@ -7,7 +7,9 @@ import pinocchio as pin
 import pytest
 
 from prosthenv.baselines import AdaptiveConfig, AdaptivePolicy, make_policy
-from prosthenv.baselines.adaptive import LAW_NAMES, DomainGains, SlotineLiRegressor, true_parameters
+from dataclasses import replace
+
+from prosthenv.baselines.adaptive import GAINS_TUNED_DT, LAW_NAMES, LAWS, DomainGains, SlotineLiRegressor, true_parameters
 from prosthenv.evaluate import evaluate
 from prosthenv.model.pinocchio_model import prosthesis_model
 from prosthenv.params import build_body, make_subject
@@ -55,6 +57,37 @@ def test_adaptation_moves_the_estimate_only_for_adaptive_laws(make_env):
         assert len(pol.param_log) == 50 and pol.param_log[-1][0] > pol.param_log[0][0]
         pol.reset()
         assert np.allclose(pol.p_hat, pol.p0)
+
+
+def _knee_torque_chatter(env, policy, seed: int) -> float:
+    """High-frequency knee torque [N·m]: RMS of the second difference / 4 (a ±a alternation gives a)."""
+    obs, _ = env.reset(seed=seed)
+    policy.reset()
+    tau = []
+    while True:
+        a, _ = policy.predict(obs)
+        obs, _, term, trunc, _ = env.step(a)
+        tau.append(float(a[0]))
+        if term or trunc:
+            break
+    return float(np.sqrt(np.mean(np.square(np.diff(tau[200:], 2))))) / 4.0
+
+
+def test_kd_scales_with_the_control_period_so_the_knee_does_not_chatter_at_the_thesis_rate(make_env):
+    """Gains tuned at 200 Hz are exact there (the committed runs are unchanged); at the thesis's 166 Hz K_d
+    scales with the period. Unscaled, ``rsac``'s knee torque alternates step to step (about 60 N·m; 7 scaled)."""
+    c = LAWS["aic"]
+    assert c.gains_at(GAINS_TUNED_DT) == {True: c.stance, False: c.swing}
+    assert c.gains_at(0.006)[True].kd == pytest.approx(c.stance.kd * 5 / 6)
+    assert c.gains_at(0.006)[False].lam == c.swing.lam
+    assert LAWS["rsc"].gains_at(0.006)[True] == LAWS["rsc"].stance  # saturated feedback: kept
+    with pytest.raises(ValueError, match="period"):
+        c.gains_at(0.0)
+    env = make_env(subject="S1", control_hz=1000.0 / 6, max_strides=3)
+    r = LAWS["rsac"]
+    scaled = _knee_torque_chatter(env, AdaptivePolicy(env, r), seed=0)
+    unscaled = _knee_torque_chatter(env, AdaptivePolicy(env, replace(r, scale_kd=False)), seed=0)
+    assert scaled < 20.0 < unscaled
 
 
 def test_bad_adaptive_configs_are_rejected():
