@@ -116,13 +116,15 @@ LAW_NAMES = ("adc", "rsac", "aic", "rsc", "rpc")
 GAINS_TUNED_DT = 1.0 / 200.0
 """Control period the gains below were tuned at (Table II's and our re-tunes). There the knee loop's
 per-step damping K_d·Δt/J is close to the discrete-time limit: at the thesis's 166 Hz the same K_d makes
-the knee torque alternate sign step to step (``aic``: high-frequency torque 40 N·m against 5 at 200 Hz)
-and ``aic`` falls on 3 of 3 training seeds even with ideal sensors. ``scale_kd`` multiplies K_d by Δt₀/Δt
-(at 200 Hz exactly 1; Λ, γ, φ kept; scaling Λ as well tracked worse and fell more). On
-``TransfemoralWalkRealistic-v0`` (166 Hz, the thesis's sensors), S1 training seeds 100–114 × 30 strides,
-falls without / with it: ``aic`` 14 / 2, ``rsac`` 10 / 4, ``rpc`` 10 / 3, ``adc`` 2 / 2; ``rsc`` 0 / 1 (its
-saturated feedback K_d·sat(s/φ) is bounded whatever the rate, and scaled it tracked worse, knee 0.040 against
-0.029 rad), so ``rsc`` keeps its K_d (``results/STATUS.md``, stop 25)."""
+the knee torque alternate sign step to step (high-frequency knee torque, S1 seed 0, 3 strides: ``aic`` 38
+N·m, ``rsac`` 59; 5 at 200 Hz) and ``aic`` falls on 3 of 3 training seeds even with ideal sensors.
+``scale_kd`` multiplies K_d by Δt₀/Δt (at 200 Hz exactly 1; Λ, γ, φ kept — scaling Λ as well tracked worse
+and fell more): ``aic`` 18, ``rsac`` 7 N·m. On ``TransfemoralWalkRealistic-v0`` (166 Hz, the thesis's
+sensors), S1 training seeds 100–114 × 30 strides, falls without / with it: ``aic`` 14 / 2, ``rsac`` 10 / 4,
+``adc`` 2 / 2. Two laws keep their K_d because it is not where their chatter comes from: ``rsc``, whose
+saturated feedback K_d·sat(s/φ) is bounded at any rate (0 / 1 falls, and scaled it tracked worse: knee
+0.040 against 0.029 rad), and ``rpc``, whose high-frequency torque is its switching term (21 N·m unscaled,
+29 scaled; falls 10 / 3 over 30 strides but 6 / 6 of 8 over 100; ``results/STATUS.md``, stop 25)."""
 
 STANCE_GAMMA = 1000.0
 """Re-tuned stance γ of ADC / RSAC / AIC (Table II: 0.01 / 0.1 / 0.1; now equal to the published swing
@@ -153,14 +155,14 @@ Chosen on training seeds only (stance γ 10000; seeds 100–109 × 100 strides, 
 (seeds 100–119) 10000 falls 2/20 (knee 0.0287), as the published 1000 did (2/20, 0.0273)."""
 
 #: A19 Table II, simulation column (stance, non-stance), stance γ of the adaptive laws and AIC's swing γ re-tuned
-#: (above); K_d rate-scaled except for ``rsc`` (:data:`GAINS_TUNED_DT`).
+#: (above); K_d rate-scaled except for ``rsc`` and ``rpc`` (:data:`GAINS_TUNED_DT`).
 LAWS: dict[str, AdaptiveConfig] = {
     "adc": AdaptiveConfig("adc", DomainGains(40.0, 40.0, STANCE_GAMMA), DomainGains(40.0, 40.0, 1000.0)),
     "rsac": AdaptiveConfig("rsac", DomainGains(40.0, 100.0, RSAC_STANCE_GAMMA, 2.0), DomainGains(40.0, 100.0, 1000.0, 2.0)),
     "aic": AdaptiveConfig("aic", DomainGains(30.0, 40.0, AIC_STANCE_GAMMA), DomainGains(30.0, 40.0, AIC_SWING_GAMMA)),
     "rsc": AdaptiveConfig("rsc", DomainGains(50.0, 50.0, math.inf, 0.5), DomainGains(30.0, 30.0, math.inf, 0.5),
                           scale_kd=False),
-    "rpc": AdaptiveConfig("rpc", DomainGains(30.0, 40.0), DomainGains(10.0, 20.0)),
+    "rpc": AdaptiveConfig("rpc", DomainGains(30.0, 40.0), DomainGains(10.0, 20.0), scale_kd=False),
 }
 
 

@@ -80,7 +80,8 @@ def test_kd_scales_with_the_control_period_so_the_knee_does_not_chatter_at_the_t
     assert c.gains_at(GAINS_TUNED_DT) == {True: c.stance, False: c.swing}
     assert c.gains_at(0.006)[True].kd == pytest.approx(c.stance.kd * 5 / 6)
     assert c.gains_at(0.006)[False].lam == c.swing.lam
-    assert LAWS["rsc"].gains_at(0.006)[True] == LAWS["rsc"].stance  # saturated feedback: kept
+    for kept in ("rsc", "rpc"):  # saturated feedback / switching term: K_d is not their chatter
+        assert LAWS[kept].gains_at(0.006)[True] == LAWS[kept].stance
     with pytest.raises(ValueError, match="period"):
         c.gains_at(0.0)
     env = make_env(subject="S1", control_hz=1000.0 / 6, max_strides=3)
