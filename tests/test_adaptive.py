@@ -1,15 +1,15 @@
 """Azimi et al. 2019 adaptive family (adc, rsac, aic, rsc, rpc) and the vi baseline."""
 
 import math
+from dataclasses import replace
 
 import numpy as np
 import pinocchio as pin
 import pytest
 
 from prosthenv.baselines import AdaptiveConfig, AdaptivePolicy, make_policy
-from dataclasses import replace
-
-from prosthenv.baselines.adaptive import GAINS_TUNED_DT, LAW_NAMES, LAWS, DomainGains, SlotineLiRegressor, true_parameters
+from prosthenv.baselines.adaptive import (GAINS_TUNED_DT, LAW_NAMES, LAWS, DomainGains, SlotineLiRegressor,
+                                         true_parameters)
 from prosthenv.evaluate import evaluate
 from prosthenv.model.pinocchio_model import prosthesis_model
 from prosthenv.params import build_body, make_subject
