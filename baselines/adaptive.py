@@ -116,15 +116,17 @@ LAW_NAMES = ("adc", "rsac", "aic", "rsc", "rpc")
 GAINS_TUNED_DT = 1.0 / 200.0
 """Control period the gains below were tuned at (Table II's and our re-tunes). There the knee loop's
 per-step damping K_d·Δt/J is close to the discrete-time limit: at the thesis's 166 Hz the same K_d makes
-the knee torque alternate sign step to step (high-frequency knee torque, S1 seed 0, 3 strides: ``aic`` 38
-N·m, ``rsac`` 59; 5 at 200 Hz) and ``aic`` falls on 3 of 3 training seeds even with ideal sensors.
-``scale_kd`` multiplies K_d by Δt₀/Δt (at 200 Hz exactly 1; Λ, γ, φ kept — scaling Λ as well tracked worse
-and fell more): ``aic`` 18, ``rsac`` 7 N·m. On ``TransfemoralWalkRealistic-v0`` (166 Hz, the thesis's
-sensors), S1 training seeds 100–114 × 30 strides, falls without / with it: ``aic`` 14 / 2, ``rsac`` 10 / 4,
-``adc`` 2 / 2. Two laws keep their K_d because it is not where their chatter comes from: ``rsc``, whose
-saturated feedback K_d·sat(s/φ) is bounded at any rate (0 / 1 falls, and scaled it tracked worse: knee
-0.040 against 0.029 rad), and ``rpc``, whose high-frequency torque is its switching term (21 N·m unscaled,
-29 scaled; falls 10 / 3 over 30 strides but 6 / 6 of 8 over 100; ``results/STATUS.md``, stop 25)."""
+the knee torque alternate sign from step to step. High-frequency knee torque, ``python scripts/rate_probe.py
+--loop ideal --control-hz 166.667 --seeds 0-1 --strides 3``: ``aic`` 40 N·m and ``rsac`` 45 N·m (200 Hz:
+5 and 6), and ``aic`` falls on 3 of 3 training seeds even with ideal sensors. ``scale_kd`` multiplies K_d
+by Δt₀/Δt (at 200 Hz exactly 1; Λ, γ, φ kept — scaling Λ as well tracked worse and fell more): ``aic`` 15,
+``rsac`` 10 N·m. On ``TransfemoralWalkRealistic-v0`` (166 Hz, the thesis's sensors), S1 training seeds
+100–114 × 30 strides, falls without / with it: ``aic`` 14 / 2, ``rsac`` 10 / 4, ``adc`` 2 / 2. Two laws keep
+their K_d because it is not where their chatter comes from, which is the same at 200 Hz: ``rsc``, whose
+saturated feedback K_d·sat(s/φ) is bounded at any rate (17–23 N·m at 166 and 200 Hz, scaled or not; falls
+0 / 1, and scaled it tracked worse: knee 0.040 against 0.029 rad), and ``rpc``, whose high-frequency
+torque is its switching term (27 N·m at 200 Hz, and at 166 Hz scaled or not; falls 10 / 3 over 30 strides
+but 6 / 6 of 8 over 100; ``results/STATUS.md``, stop 25)."""
 
 STANCE_GAMMA = 1000.0
 """Re-tuned stance γ of ADC / RSAC / AIC (Table II: 0.01 / 0.1 / 0.1; now equal to the published swing

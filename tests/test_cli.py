@@ -122,6 +122,23 @@ def test_gait_events_script_finds_double_support_and_no_flight_in_pds_walk(tmp_p
     assert "| `pd` | S1 | 0/1 |" in r.stdout
 
 
+def test_rate_probe_script_shows_the_unscaled_knee_chattering_at_the_thesis_rate():
+    """``scripts/rate_probe.py`` (diagnosis tool): one line per seed and a summary; at 166 Hz ``rsac`` with its
+    K_d unscaled has a larger high-frequency knee torque than with the shipped rate-scaled K_d."""
+    from pathlib import Path
+
+    script = Path(__file__).resolve().parents[1] / "scripts" / "rate_probe.py"
+
+    def median_hf(*extra: str) -> float:
+        r = subprocess.run([sys.executable, str(script), "--policy", "rsac", "--loop", "ideal", "--control-hz",
+                            str(1000.0 / 6), "--seeds", "0-0", "--strides", "2", *extra], capture_output=True, text=True)
+        assert r.returncode == 0, r.stderr
+        assert r.stdout.startswith("seed 0: walked 2") and "falls 0/1" in r.stdout
+        return float(r.stdout.rsplit("median hf ", 1)[1].split()[0])
+
+    assert median_hf() < median_hf("--config", '{"scale_kd": false}')
+
+
 def test_phase_consistency_script_compares_device_and_geometric_phase():
     """``scripts/phase_consistency.py`` (diagnosis tool): one row per 0.05 bin of the stance phase, with the
     geometric phase rising through stance, and the mean offset between the two phases."""
