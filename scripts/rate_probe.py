@@ -51,10 +51,11 @@ def loop_env(loop: str, control_hz: float) -> tuple[str, dict]:
 
 
 def configured_policy(policy: str, config: dict) -> str:
-    """Register ``policy`` with AdaptiveConfig overrides under a probe name; returns the name to run."""
+    """Register ``policy`` with AdaptiveConfig overrides under a probe name (once per process); returns the
+    name to run."""
     if not config:
         return policy
-    from prosthenv.baselines import _REGISTRY, register_policy
+    from prosthenv.baselines import register_policy
     from prosthenv.baselines.adaptive import LAWS, make_adaptive
 
     if policy not in LAWS:
@@ -64,7 +65,6 @@ def configured_policy(policy: str, config: dict) -> str:
         if domain in overrides:
             overrides[domain] = replace(getattr(LAWS[policy], domain), **overrides[domain])
     name = f"{policy}-probe"
-    _REGISTRY.pop(name, None)
     register_policy(name, make_adaptive(policy, **overrides))
     return name
 
