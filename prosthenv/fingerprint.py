@@ -2,10 +2,14 @@
 
 A run's fingerprint (:func:`code_fingerprint` with the policy's name) has two parts:
 
-* the **environment** (:func:`env_fingerprint`): the ``prosthenv`` package's Python code (but the
-  modules that only run and report benchmarks, :data:`EXCLUDED`), the shipped data files (the reference
-  gait) and the versions of Python, the simulator and the solvers (:func:`prosthenv.evaluate.versions`;
-  a MuJoCo patch release alone changed 100-stride outcomes);
+* the **environment** (:func:`env_fingerprint`): the ``prosthenv`` modules the run can execute
+  (:func:`env_modules`: the run's env class's module, the runner :mod:`prosthenv.evaluate`, the package
+  ``__init__`` with the registered presets, and every ``prosthenv`` module the policy's modules import,
+  with the modules they import, transitively; never the modules that only run and report benchmarks,
+  :data:`EXCLUDED`), the shipped data files (the reference gait) and the versions of Python, the
+  simulator and the solvers (:func:`prosthenv.evaluate.versions`; a MuJoCo patch release alone changed
+  100-stride outcomes). So a transfemoral run does not depend on :mod:`prosthenv.envs.transtibial` or
+  :mod:`prosthenv.sea`, which only the transtibial env imports;
 * the **policy** (:func:`policy_code_digest`): the modules of ``prosthenv.baselines`` /
   ``prosthenv.agents`` that the policy's factory is defined in or refers to, and every module of those
   packages they import, transitively (:func:`policy_modules`); the factory's own code and the values it
@@ -13,8 +17,12 @@ A run's fingerprint (:func:`code_fingerprint` with the policy's name) has two pa
   (``POLICY_ENV_KWARGS``). Trained agents (``sb3:``) take the agents package whole, plus the modules of
   the baseline their actions are a residual on.
 
-So editing one baseline makes only the runs of the policies that use it stale, and adding a policy makes
-none stale. Code is hashed as syntax trees without docstrings, comments or formatting, so editing
+So editing one baseline makes only the runs of the policies that use it stale, editing a module only one
+env imports makes only that env's runs stale, and adding a policy makes none stale. A package's
+``__init__`` is hashed with any module of the package, but the sibling modules it imports are followed
+only when the run's own modules import them: importing a module runs only definitions
+(``test_env_modules_define_and_never_act_at_import`` checks every module's top level), so a module
+nothing in the run calls cannot change its numbers. Code is hashed as syntax trees without docstrings, comments or formatting, so editing
 documentation changes nothing. The leaderboard records a run's fingerprint in its run file and reports
 runs made with other code (:mod:`prosthenv.leaderboard`).
 """
@@ -95,11 +103,13 @@ def _hash_files(h, files: list[tuple[str, str]]) -> None:
         h.update(_file_digest(path).encode())
 
 
-@functools.lru_cache(maxsize=1)
-def env_fingerprint() -> str:
-    """The environment part: the ``prosthenv`` package (without :data:`EXCLUDED`), its data and the versions."""
+@functools.lru_cache(maxsize=None)
+def env_fingerprint(env_id: str | None = None, policy: str | None = None) -> str:
+    """The environment part: the modules of :func:`env_modules` (``env_id`` None: the whole ``prosthenv``
+    package without :data:`EXCLUDED`), the shipped data and the versions."""
     h = hashlib.sha256()
-    _hash_files(h, _package_files((ENV_PACKAGE,)))
+    modules = set(env_modules(env_id, policy))
+    _hash_files(h, [(k, p) for k, p in _package_files((ENV_PACKAGE,)) if k in modules or not k.endswith(".py")])
     h.update(_versions_text().encode())
     return h.hexdigest()
 
@@ -112,22 +122,26 @@ def _versions_text() -> str:
     return repr(sorted(v.items()))
 
 
-def _module_key(module: str) -> str | None:
-    """``package:relative/path.py`` of a module of :data:`POLICY_PACKAGES`, None for any other module."""
-    for pkg in POLICY_PACKAGES:
+def _module_key(module: str, packages: tuple[str, ...] = POLICY_PACKAGES) -> str | None:
+    """``package:relative/path.py`` of a module of ``packages``, None for any other module (the policy
+    packages are never modules of the environment package, though their names start with it)."""
+    for pkg in packages:
         if module == pkg or module.startswith(pkg + "."):
+            if pkg == ENV_PACKAGE and any(module == q or module.startswith(q + ".") for q in POLICY_PACKAGES):
+                return None
             try:
                 spec = importlib.util.find_spec(module)
             except (ImportError, AttributeError, ValueError):  # e.g. "pkg.module.name": a name, not a module
                 return None
             if spec is None or not spec.origin:
                 return None
-            return f"{pkg}:{os.path.relpath(os.path.realpath(spec.origin), _package_root(pkg))}"
+            key = f"{pkg}:{os.path.relpath(os.path.realpath(spec.origin), _package_root(pkg))}"
+            return None if key in EXCLUDED else key
     return None
 
 
-def _imported_modules(key: str) -> set[str]:
-    """Modules of :data:`POLICY_PACKAGES` that the module file ``key`` imports anywhere in its body."""
+def _imported_modules(key: str, packages: tuple[str, ...] = POLICY_PACKAGES) -> set[str]:
+    """Modules of ``packages`` that the module file ``key`` imports anywhere in its body."""
     pkg, rel = key.split(":", 1)
     path = os.path.join(_package_root(pkg), rel)
     with open(path) as f:
@@ -146,21 +160,81 @@ def _imported_modules(key: str) -> set[str]:
             # "from pkg import name": name is a submodule if it resolves to one, else pkg itself is meant
             for a in node.names:
                 sub = f"{base}.{a.name}"
-                out.add(sub if _module_key(sub) is not None else base)
-    return {m for m in out if _module_key(m) is not None}
+                out.add(sub if _module_key(sub, packages) is not None else base)
+    return {m for m in out if _module_key(m, packages) is not None}
 
 
-def _closure(start: set[str]) -> list[str]:
-    """Keys of ``start``'s modules and of every policy-package module they import, transitively, sorted."""
+def _closure(start: set[str], packages: tuple[str, ...] = POLICY_PACKAGES) -> list[str]:
+    """Keys of ``start``'s modules and of every module of ``packages`` they import, transitively, sorted."""
     keys: set[str] = set()
-    todo = [k for k in (_module_key(m) for m in start) if k is not None]
+    todo = [k for k in (_module_key(m, packages) for m in start) if k is not None]
     while todo:
         k = todo.pop()
         if k in keys:
             continue
         keys.add(k)
-        todo.extend(_module_key(m) for m in _imported_modules(k))
+        todo.extend(_module_key(m, packages) for m in _imported_modules(k, packages))
     return sorted(keys)
+
+
+def _parent_inits(keys: list[str]) -> set[str]:
+    """Keys of the ``__init__.py`` of every package above the modules ``keys`` (run on import, hashed;
+    what they import is not followed, see the module doc)."""
+    out = set()
+    for key in keys:
+        pkg, rel = key.split(":", 1)
+        parts = rel.split(os.sep)[:-1]
+        for i in range(len(parts) + 1):
+            init = os.path.join(*parts[:i], "__init__.py")
+            if os.path.exists(os.path.join(_package_root(pkg), init)):
+                out.add(f"{pkg}:{init}")
+    return out
+
+
+#: Modules every run executes besides its env's and its policy's: the registration of the env ids
+#: and their presets, and the runner that steps the env and measures the episodes.
+RUNNER_MODULES = ("prosthenv", "prosthenv.evaluate")
+
+
+def _sb3_prefix() -> str:
+    from prosthenv.baselines import SB3_PREFIX
+
+    return SB3_PREFIX
+
+
+def env_entry_module(env_id: str) -> str | None:
+    """The module that defines the env class of the registered ``env_id`` (None for an id this package
+    does not register, whose code this fingerprint cannot follow)."""
+    import gymnasium as gym
+
+    import prosthenv  # noqa: F401  (registers the ids)
+
+    try:
+        entry = gym.spec(env_id).entry_point
+    except gym.error.Error:
+        return None
+    if not isinstance(entry, str):
+        return None
+    module = entry.split(":", 1)[0]
+    return module if _module_key(module, (ENV_PACKAGE,)) is not None else None
+
+
+@functools.lru_cache(maxsize=None)
+def env_modules(env_id: str | None, policy: str | None = None) -> list[str]:
+    """Keys (``prosthenv:path``) of the environment modules a run of ``policy`` on ``env_id`` can execute
+    (see the module doc): every module of the package but :data:`EXCLUDED` when ``env_id`` is None or
+    not registered by this package."""
+    entry = None if env_id is None else env_entry_module(env_id)
+    if entry is None:
+        return [k for k, _ in _package_files((ENV_PACKAGE,)) if k.endswith(".py")]
+    start = {entry, *RUNNER_MODULES}
+    if policy is not None:
+        for key in policy_modules(policy):
+            start |= _imported_modules(key, (ENV_PACKAGE,))
+        if not policy.startswith(_sb3_prefix()):  # environment classes a registry entry names itself
+            start |= {m for m in _defining_modules(policy) if _module_key(m, (ENV_PACKAGE,)) is not None}
+    keys = _closure(start, (ENV_PACKAGE,))
+    return sorted(set(keys) | _parent_inits(keys))
 
 
 def _callable_parts(obj, parts: list[str], modules: set[str], depth: int = 0) -> None:
@@ -275,12 +349,16 @@ def policy_code_digest(policy: str) -> str:
 
 
 @functools.lru_cache(maxsize=None)
-def code_fingerprint(policy: str | None = None) -> str:
+def code_fingerprint(policy: str | None = None, env_id: str | None = None) -> str:
     """The fingerprint of the code in this process: of everything (``policy`` None), or of what the runs of
-    ``policy`` depend on — the environment and that policy's own code (computed once per policy)."""
+    ``policy`` on ``env_id`` depend on — the environment modules they can execute and the policy's own
+    code (computed once per policy and env)."""
     if policy is None:  # every package's files in one hash (the only fingerprint before stop 23)
         h = hashlib.sha256()
         _hash_files(h, _package_files())
         h.update(_versions_text().encode())
         return h.hexdigest()
-    return hashlib.sha256(f"{env_fingerprint()}:{policy_code_digest(policy)}".encode()).hexdigest()
+    if env_id is None:
+        raise ValueError(f"code_fingerprint({policy!r}) needs the env id its runs use (env_id=...): the "
+                         "environment part depends on it")
+    return hashlib.sha256(f"{env_fingerprint(env_id, policy)}:{policy_code_digest(policy)}".encode()).hexdigest()

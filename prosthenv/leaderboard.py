@@ -182,7 +182,7 @@ def _write_atomic(doc: dict, path: str) -> None:
     os.replace(tmp, path)  # atomic: a run file is either complete or absent
 
 
-def restamp_if_same_code(path: str, policy: str) -> bool:
+def restamp_if_same_code(path: str, policy: str, env_id: str) -> bool:
     """Give a run file made by the very same code of every package (its whole-code fingerprint,
     ``code_fingerprint_all``, or before per-policy fingerprints its ``code_fingerprint``, equals this
     build's) the current per-policy fingerprint: identical code everywhere means identical code of the
@@ -192,7 +192,7 @@ def restamp_if_same_code(path: str, policy: str) -> bool:
             doc = json.load(f)
     except (OSError, json.JSONDecodeError):
         return False
-    code = code_fingerprint(policy)
+    code = code_fingerprint(policy, env_id)
     whole = doc.get("code_fingerprint_all", doc.get("code_fingerprint"))
     if doc.get("code_fingerprint") == code or whole != code_fingerprint():
         return False
@@ -232,12 +232,13 @@ def run_suite(suite_name: str, policies: list[str], out: str = "results", worker
     jobs, skipped = [], 0
     fingerprints = {p: policy_fingerprint(p) for p in policies}
     for policy in policies:
-        fingerprint, code = fingerprints[policy], code_fingerprint(policy)
+        fingerprint = fingerprints[policy]
         for condition, spec in suite["conditions"].items():
             if not supports(policy, spec["env_id"], spec["env_kwargs"]):
                 continue  # e.g. a knee–ankle controller on the ankle-only transtibial id
+            code = code_fingerprint(policy, spec["env_id"])
             path = run_path(out, suite_name, policy, condition)
-            restamp_if_same_code(path, policy)
+            restamp_if_same_code(path, policy, spec["env_id"])
             if _done(path, suite["version"], fingerprint, code if rerun_stale else None):
                 skipped += 1
             else:
@@ -278,9 +279,11 @@ def write_tables(suite_name: str, policies: list[str], out: str, fingerprints: d
     from prosthenv.report import write_report
 
     suite = SUITES[suite_name]
+    env_ids = sorted({spec["env_id"] for spec in suite["conditions"].values()})
     board: dict[str, Any] = {"suite": suite_name, "version": suite["version"], "description": suite["description"],
-                             "code_fingerprint": env_fingerprint(),
-                             "policy_code_fingerprints": {p: code_fingerprint(p) for p in policies},
+                             "env_code_fingerprints": {e: env_fingerprint(e) for e in env_ids},
+                             "code_fingerprints": {c: {p: code_fingerprint(p, spec["env_id"]) for p in policies}
+                                                   for c, spec in suite["conditions"].items()},
                              "conditions": {}}
     docs: dict[str, dict[str, dict]] = {}
     if fingerprints is None:
@@ -387,7 +390,7 @@ def provenance(board: dict) -> list[str]:
     counts: dict[str, int] = {}
     stale: list[str] = []
     unknown = total = 0
-    current = board.get("policy_code_fingerprints", {})
+    current = board.get("code_fingerprints", {})
     for condition, rows in board["conditions"].items():
         for r in rows:
             key = short_commit(r.get("git_commit"))
@@ -396,7 +399,7 @@ def provenance(board: dict) -> list[str]:
             fp = r.get("code_fingerprint")
             if fp is None:
                 unknown += 1
-            elif fp != current.get(r["policy"]):
+            elif fp != current.get(condition, {}).get(r["policy"]):
                 stale.append(f"`{r['policy']}` on {condition}")
     if not counts:
         return []
@@ -404,9 +407,11 @@ def provenance(board: dict) -> list[str]:
     dirty = (" `+dirty`: made with uncommitted changes to the code, not reproducible from the commit alone."
              if any(c.endswith("+dirty") for c in counts) else "")
     same = total - unknown - len(stale)
-    code = (f"Code fingerprints (`prosthenv/fingerprint.py`: the environment's code without its docs, its data "
-            f"and the simulator / solver versions, plus each policy's own modules): environment "
-            f"`{(board.get('code_fingerprint') or 'unknown')[:10]}`; {same} of {total} runs were made by the "
+    envs = ", ".join(f"`{fp[:10]}` ({e.removeprefix('prosthenv/')})"
+                     for e, fp in sorted(board.get("env_code_fingerprints", {}).items())) or "unknown"
+    code = (f"Code fingerprints (`prosthenv/fingerprint.py`: the code a run can execute without its docs — "
+            f"its env's modules, the runner, the shipped data and the simulator / solver versions, plus its "
+            f"policy's own modules): environment {envs}; {same} of {total} runs were made by the "
             f"current code of their policy")
     if stale:
         code += f", {len(stale)} by other code ({', '.join(stale[:8])}{', …' if len(stale) > 8 else ''})"

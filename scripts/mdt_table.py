@@ -92,7 +92,7 @@ def main() -> None:
         results = pool.map(_task, tasks, chunksize=1)
     from prosthenv.fingerprint import code_fingerprint
 
-    doc: dict = {p: {"code_fingerprint": code_fingerprint(p)} for p in policies}  # which code made the row
+    doc: dict = {p: {"code_fingerprint": code_fingerprint(p, ENV)} for p in policies}  # which code made the row
     for kind, p, out in results:
         doc[p][kind] = out
     doc_all = {"env_id": ENV, "env_kwargs": KW, "strides": a.strides, "wall_s": time.perf_counter() - t0,

@@ -22,6 +22,7 @@ import time
 from prosthenv.evaluate import HEADLINE_FIELDS, evaluate, write_json
 from prosthenv.fingerprint import code_fingerprint
 
+ENV_ID = "prosthenv/TransfemoralWalk-v0"
 CONDITIONS: dict[str, dict] = {
     "slope+8": {"terrain": {"type": "slope", "angle_deg": 8}},
     "slope-8": {"terrain": {"type": "slope", "angle_deg": -8}},
@@ -55,7 +56,7 @@ def main() -> None:
     unknown = [n for n in names if n not in CONDITIONS]
     if unknown:
         raise SystemExit(f"unknown conditions {unknown}; allowed: {sorted(CONDITIONS)}")
-    code = code_fingerprint(args.policy)
+    code = code_fingerprint(args.policy, ENV_ID)
     if args.stale_only:
         if not args.out:
             raise SystemExit("--stale-only needs --out (the table whose rows are checked)")
@@ -77,7 +78,7 @@ def main() -> None:
         kwargs = {"subject": args.subject, **CONDITIONS[name]}
         if args.policy.endswith("-mode"):
             kwargs["obs_mode"] = "intent"
-        d = evaluate(args.policy, "prosthenv/TransfemoralWalk-v0", kwargs, args.episodes, args.strides, args.seed)
+        d = evaluate(args.policy, ENV_ID, kwargs, args.episodes, args.strides, args.seed)
         s = d["summary"]
         row = {k: s[k] for k in HEADLINE_FIELDS}
         row.update(env_kwargs=kwargs, episodes=args.episodes, strides=args.strides, seed=args.seed,

@@ -79,7 +79,7 @@ def test_runs_made_by_other_code_are_reported_and_rerun_on_request(tiny_suite, t
     lb.run_suite(tiny_suite, ["pd"], str(tmp_path), workers=1, log=lambda m: None)
     path = tmp_path / "runs" / "tiny" / "pd__flat-S1.json"
     run = json.loads(path.read_text())
-    assert run["code_fingerprint"] == code_fingerprint("pd")
+    assert run["code_fingerprint"] == code_fingerprint("pd", "prosthenv/TransfemoralWalk-v0")
     assert "1 of 1 runs were made by the current code of their policy." in (tmp_path / "leaderboard.md").read_text()
     run["code_fingerprint"] = run["code_fingerprint_all"] = "0" * 64  # as if an older version of the code had made it
     path.write_text(json.dumps(run))
@@ -90,7 +90,7 @@ def test_runs_made_by_other_code_are_reported_and_rerun_on_request(tiny_suite, t
     logs.clear()
     lb.run_suite(tiny_suite, ["pd"], str(tmp_path), workers=1, log=logs.append, rerun_stale=True)
     assert any("1 to run" in m for m in logs)
-    assert json.loads(path.read_text())["code_fingerprint"] == code_fingerprint("pd")
+    assert json.loads(path.read_text())["code_fingerprint"] == code_fingerprint("pd", "prosthenv/TransfemoralWalk-v0")
 
 
 def test_documentation_edits_do_not_change_the_code_fingerprint():
@@ -119,9 +119,51 @@ def test_a_run_is_stale_only_when_its_own_policy_code_or_the_environment_changes
     agent = {m.split(":", 1)[1] for m in policy_modules(f"sb3:{model}")}
     assert {"policy.py", "wrappers.py", "pd.py"} <= agent and "idclfqp.py" not in agent  # a residual on pd
     # the configuration a registry entry builds enters its policy's fingerprint
-    assert code_fingerprint("pd") != code_fingerprint("pd-mode")
-    assert code_fingerprint("impedance-fsm") != code_fingerprint("impedance-fsm-tuned")
-    assert code_fingerprint("idclfqp-sensor") != code_fingerprint("idclfqp-nosensor")
+    tf = "prosthenv/TransfemoralWalk-v0"
+    assert code_fingerprint("pd", tf) != code_fingerprint("pd-mode", tf)
+    assert code_fingerprint("impedance-fsm", tf) != code_fingerprint("impedance-fsm-tuned", tf)
+    assert code_fingerprint("idclfqp-sensor", tf) != code_fingerprint("idclfqp-nosensor", tf)
+    with pytest.raises(ValueError, match="env id"):
+        code_fingerprint("pd")
+
+
+def test_a_transfemoral_run_does_not_depend_on_the_modules_only_the_transtibial_env_imports():
+    # editing the transtibial env or its SEA must re-run the transtibial suite only, not the 150 min of
+    # transfemoral runs; what a run's policy imports from the environment package counts for it
+    from prosthenv.fingerprint import env_fingerprint, env_modules
+
+    tf, tt = "prosthenv/TransfemoralWalk-v0", "prosthenv/TranstibialWalk-v0"
+    tf_pd, tt_pd = set(env_modules(tf, "pd")), set(env_modules(tt, "pd"))
+    only_tt = {"prosthenv:envs/transtibial.py", "prosthenv:sea.py"}
+    assert only_tt <= tt_pd and not only_tt & tf_pd
+    assert {"prosthenv:human.py", "prosthenv:sim.py", "prosthenv:evaluate.py", "prosthenv:metrics.py",
+            "prosthenv:__init__.py", "prosthenv:envs/__init__.py"} <= tf_pd
+    assert not {"prosthenv:cli.py", "prosthenv:leaderboard.py", "prosthenv:fingerprint.py"} & tt_pd
+    # a model-based policy brings the controller-side model it imports (Pinocchio), pd does not
+    assert "prosthenv:model/pinocchio_model.py" in set(env_modules(tf, "idclfqp-sensor")) - tf_pd
+    # the realistic preset is the same env class: one fingerprint (its preset kwargs live in __init__)
+    assert env_fingerprint("prosthenv/TransfemoralWalkRealistic-v0", "pd") == env_fingerprint(tf, "pd")
+    assert env_fingerprint(tt, "pd") != env_fingerprint(tf, "pd")
+    # an id this package does not register: the whole package counts
+    assert set(env_modules("CartPole-v1")) >= tt_pd
+
+
+def test_env_modules_define_and_never_act_at_import():
+    # the env fingerprint hashes a package's __init__ but follows only the imports a run's own modules
+    # make: that is sound only while importing a module runs definitions, nothing that changes another
+    # module (prosthenv/__init__.py registers the env ids; it is in every run's fingerprint)
+    import ast
+
+    from prosthenv.fingerprint import _package_files
+
+    allowed = (ast.Import, ast.ImportFrom, ast.FunctionDef, ast.ClassDef, ast.Assign, ast.AnnAssign, ast.If, ast.Try)
+    for key, path in _package_files(("prosthenv",)):
+        if not key.endswith(".py") or key == "prosthenv:__init__.py":
+            continue
+        for node in ast.parse(Path(path).read_text()).body:
+            if isinstance(node, ast.Expr) and isinstance(node.value, ast.Constant):
+                continue  # a docstring
+            assert isinstance(node, allowed), f"{key}:{node.lineno}: top-level {type(node).__name__} runs at import"
 
 
 def test_runs_made_by_identical_code_before_per_policy_fingerprints_stay_current(tiny_suite, tmp_path):
@@ -137,7 +179,8 @@ def test_runs_made_by_identical_code_before_per_policy_fingerprints_stay_current
     lb.run_suite(tiny_suite, ["pd"], str(tmp_path), workers=1, log=logs.append, rerun_stale=True)
     assert any("nothing to recompute" in m for m in logs)  # the whole code was the same: not re-run
     run = json.loads(path.read_text())
-    assert run["code_fingerprint"] == code_fingerprint("pd") and run["code_fingerprint_all"] == code_fingerprint()
+    assert (run["code_fingerprint"] == code_fingerprint("pd", "prosthenv/TransfemoralWalk-v0")
+            and run["code_fingerprint_all"] == code_fingerprint())
     assert "1 of 1 runs were made by the current code of their policy." in (tmp_path / "leaderboard.md").read_text()
 
 
