@@ -12,7 +12,7 @@ load cell's axial force ``fz`` (negative under load, as in the published code an
 * 1 → 2 (foot flat): ``fz < −0.25 BW`` and ankle > 6° (dorsiflexed);
 * 2 → 3 (unloading): ``fz > −0.15 BW``;
 * 3 → 4 (knee extending): knee > 50° and knee velocity < 3 °/s;
-* 4 → 1 (heel strike): ``fz < −0.4 BW`` or knee < 30°.
+* 4 → 1 (heel strike): ``fz < −0.4 BW`` or knee < 30° (``impedance-fsm-tuned``: knee < 10°).
 
 The machine reads only the device's own sensors (no phase estimate, no reference). ``BW`` is the
 user's body weight (``subject.mass · g``, configured on the device for its user). Torques are clipped to the device
@@ -73,6 +73,7 @@ TUNED = ImpedanceFSMConfig(
           JointImpedance(181.8, 12.0, 51.6), JointImpedance(250.0, 12.0, 3.0)),
     ankle=(JointImpedance(291.2, 10.0, 3.7), JointImpedance(297.9, 10.0, -8.9),
            JointImpedance(80.9, 6.0, 18.0), JointImpedance(80.9, 6.0, -0.2)),
+    knee_heel_strike_deg=10.0,
 )
 """The same machine and thresholds, stiffnesses/equilibria tuned for our model in four stages:
 ``python scripts/tune_impedance_fsm.py --samples 80 --seed 0`` (random search over the script's
@@ -88,7 +89,14 @@ average), speed deviation 0.163 (0.240). Stage 4, against trips: the one S2 fall
 early swing at over-speed (results/STATUS.md), so candidates that lift the toe sooner were ranked by
 strides, then the mid-swing toe clearance (``--rank clearance``: 1st percentile over all swings) on
 S1 and S2 × training seeds 100–109 × 100 strides; the early-swing ankle equilibrium 13° → 18° won
-(20/20 episodes, clearance p1 19.6 mm vs 17.2). Dampings fixed at the `pd` baseline's per-domain values.
+(20/20 episodes, clearance p1 19.6 mm vs 17.2). Stage 5 (stop 26), against the falls on the thesis's
+166 Hz loop (``TransfemoralWalkRealistic-v0``): there the machine entered early stance in the air — the
+late-swing knee passes 30° well before the foot lands, and the stance impedance then meets the ground
+late in the control period — and fell at the first heel strike. With the knee threshold of the 4 → 1
+transition at 10° instead of 30° (the load threshold unchanged): realistic loop, S1 and S2 × training
+seeds 100–129 × 30 strides, 0 / 60 falls against 3 / 60 (at the first strides), 1.26 / 1.34 m/s against
+1.18 / 1.30; ideal 200 Hz loop, S1 and S2 × training seeds 100–107 × 100 strides, 0 / 16 falls both ways,
+knee RMSE 0.196 / 0.238 rad against 0.193 / 0.255 (results/STATUS.md "Stop 26"). Dampings fixed at the `pd` baseline's per-domain values.
 Stiffer than published: the AMPRO3-like device and a 66–75 kg user need a stance knee of
 ≈ 1300 N·m/rad (published ≈ 99: the knee buckles, see results/)."""
 

@@ -52,3 +52,23 @@ def test_published_gains_fall_tuned_gains_walk():
     tuned = evaluate("impedance-fsm-tuned", "prosthenv/TransfemoralWalk-v0", {}, episodes=1, strides=10, seed=0)
     assert pub["episodes"][0]["fell"] and pub["episodes"][0]["strides"] < 3
     assert not tuned["episodes"][0]["fell"] and tuned["episodes"][0]["strides"] == 10
+
+
+def test_tuned_fsm_lands_before_entering_stance_on_the_thesis_166_hz_loop():
+    # with the published 30° knee threshold the machine entered early stance in late swing, in the air,
+    # and on the realistic loop this training seed fell at its first heel strike (stop 26); the tuned
+    # machine waits for the knee to reach 10° (or for the load) and walks
+    import dataclasses
+
+    from prosthenv.baselines.impedance import TUNED, ImpedanceFSMPolicy
+    from prosthenv.evaluate import run_episode
+
+    env = gym.make("prosthenv/TransfemoralWalkRealistic-v0", subject="S1", max_strides=3)
+    try:
+        assert TUNED.knee_heel_strike_deg == 10.0
+        tuned = run_episode(env, make_policy("impedance-fsm-tuned", env), 105)
+        at_30 = run_episode(env, ImpedanceFSMPolicy(env, dataclasses.replace(TUNED, knee_heel_strike_deg=30.0)), 105)
+    finally:
+        env.close()
+    assert not tuned["fell"] and tuned["strides"] >= 3
+    assert at_30["fell"] and at_30["strides"] <= 1
