@@ -37,7 +37,7 @@ def _cmd_leaderboard(args: argparse.Namespace) -> int:
     from prosthenv.leaderboard import main_cli
 
     policies = [p for p in args.policies.split(",") if p] or None
-    return main_cli(args.suite, policies, args.out, args.workers, args.rerun_stale)
+    return main_cli(args.suite, policies, args.out, args.workers, args.rerun_stale, args.dry_run)
 
 
 def _cmd_train(args: argparse.Namespace) -> int:
@@ -205,6 +205,9 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--workers", type=int, default=2, help="parallel processes")
     p.add_argument("--rerun-stale", action="store_true",
                    help="also re-run runs made by other code (another code fingerprint, or none recorded)")
+    p.add_argument("--dry-run", action="store_true",
+                   help="list the runs that would run and why (missing, suite version, agent files, or the "
+                        "code that changed: modules, the policy, the versions), run nothing")
     p.set_defaults(func=_cmd_leaderboard)
     p = sub.add_parser("train", help="train an SB3 agent (hyper-parameters: agents/hyperparams/<algo>.yml), "
                                      "save DIR/model.zip and evaluate it")

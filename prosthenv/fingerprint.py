@@ -349,6 +349,33 @@ def policy_code_digest(policy: str) -> str:
 
 
 @functools.lru_cache(maxsize=None)
+def code_parts(policy: str, env_id: str) -> dict[str, str]:
+    """What :func:`code_fingerprint` of ``policy`` on ``env_id`` is made of, part by part: the digest of each
+    environment module and data file it hashes (``prosthenv:path``), of each of the policy's modules
+    (``prosthenv.baselines:path``), of the policy part as a whole (``policy``: its modules, factory, values
+    and env kwargs) and of the versions (``versions``). A run file keeps them, so when its fingerprint
+    no longer matches, the parts that differ say what changed (``prosthenv leaderboard --dry-run``)."""
+    modules = set(env_modules(env_id, policy))
+    parts = {k: _file_digest(p) for k, p in _package_files((ENV_PACKAGE,)) if k in modules or not k.endswith(".py")}
+    roots = {pkg: _package_root(pkg) for pkg in POLICY_PACKAGES}
+    for key in policy_modules(policy):
+        pkg, rel = key.split(":", 1)
+        parts[key] = _file_digest(os.path.join(roots[pkg], rel))
+    parts["policy"] = policy_code_digest(policy)
+    parts["versions"] = hashlib.sha256(_versions_text().encode()).hexdigest()
+    return {k: v[:16] for k, v in parts.items()}  # a diagnosis, not the proof: 64 bits each are plenty
+
+
+def changed_parts(recorded: dict[str, str] | None, policy: str, env_id: str) -> list[str]:
+    """Keys of :func:`code_parts` that differ from ``recorded`` (a run file's), added or gone; None
+    recorded: ``["unknown"]`` (runs made before the parts were recorded)."""
+    if not recorded:
+        return ["unknown"]
+    now = code_parts(policy, env_id)
+    return sorted(k for k in set(now) | set(recorded) if now.get(k) != recorded.get(k))
+
+
+@functools.lru_cache(maxsize=None)
 def code_fingerprint(policy: str | None = None, env_id: str | None = None) -> str:
     """The fingerprint of the code in this process: of everything (``policy`` None), or of what the runs of
     ``policy`` on ``env_id`` depend on — the environment modules they can execute and the policy's own

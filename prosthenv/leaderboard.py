@@ -25,7 +25,7 @@ import time
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from typing import Any
 
-from prosthenv.fingerprint import code_fingerprint, env_fingerprint
+from prosthenv.fingerprint import changed_parts, code_fingerprint, code_parts, env_fingerprint
 
 FLAT_CONDITIONS = {
     "flat-S1": {"env_id": "prosthenv/TransfemoralWalk-v0", "env_kwargs": {"subject": "S1"}},
@@ -174,6 +174,23 @@ def _done(path: str, version: int, fingerprint: str | None = None, code: str | N
             and (code is None or doc.get("code_fingerprint") == code))
 
 
+def stale_reason(path: str, version: int, fingerprint: str | None, code: str, policy: str, env_id: str) -> str | None:
+    """Why the run file must be (re)run with ``--rerun-stale``, None if it is current: ``"missing"``,
+    ``"suite version"``, ``"agent files"`` or ``"code: <parts that changed>"``."""
+    try:
+        with open(path) as f:
+            doc = json.load(f)
+    except (OSError, json.JSONDecodeError):
+        return "missing"
+    if doc.get("suite", {}).get("version") != version:
+        return "suite version"
+    if doc.get("policy_fingerprint") != fingerprint:
+        return "agent files"
+    if doc.get("code_fingerprint") == code:
+        return None
+    return "code: " + ", ".join(changed_parts(doc.get("code_parts"), policy, env_id))
+
+
 def _write_atomic(doc: dict, path: str) -> None:
     os.makedirs(os.path.dirname(path), exist_ok=True)
     tmp = f"{path}.tmp{os.getpid()}"
@@ -186,17 +203,26 @@ def restamp_if_same_code(path: str, policy: str, env_id: str) -> bool:
     """Give a run file made by the very same code of every package (its whole-code fingerprint,
     ``code_fingerprint_all``, or before per-policy fingerprints its ``code_fingerprint``, equals this
     build's) the current per-policy fingerprint: identical code everywhere means identical code of the
-    policy, so the run stays current when some other policy's code changes later. True if it rewrote it."""
+    policy, so the run stays current when some other policy's code changes later. A current run without
+    recorded code parts (:func:`prosthenv.fingerprint.code_parts`, made before stop 26) gets today's,
+    which are its own. True if it rewrote the file."""
     try:
         with open(path) as f:
             doc = json.load(f)
     except (OSError, json.JSONDecodeError):
         return False
     code = code_fingerprint(policy, env_id)
+    if doc.get("code_fingerprint") == code:  # current: record its code parts if it has none (they are today's)
+        if "code_parts" in doc:
+            return False
+        doc["code_parts"] = code_parts(policy, env_id)
+        _write_atomic(doc, path)
+        return True
     whole = doc.get("code_fingerprint_all", doc.get("code_fingerprint"))
-    if doc.get("code_fingerprint") == code or whole != code_fingerprint():
+    if whole != code_fingerprint():
         return False
     doc["code_fingerprint"], doc["code_fingerprint_all"] = code, whole
+    doc["code_parts"] = code_parts(policy, env_id)
     _write_atomic(doc, path)
     return True
 
@@ -214,15 +240,17 @@ def _run_one(job: tuple[str, str, str, dict, str, str | None, str | None, str]) 
     doc["policy_fingerprint"] = fingerprint
     doc["code_fingerprint"] = code
     doc["code_fingerprint_all"] = code_fingerprint()
+    doc["code_parts"] = code_parts(policy, spec["env_id"])
     doc["wall_time_s"] = time.perf_counter() - t0
     _write_atomic(doc, path)
     return policy, condition, doc["wall_time_s"]
 
 
 def run_suite(suite_name: str, policies: list[str], out: str = "results", workers: int = 2,
-              log=print, rerun_stale: bool = False) -> dict:
+              log=print, rerun_stale: bool = False, dry_run: bool = False) -> dict | None:
     """Run every missing (policy, condition) run of ``suite_name`` in parallel — with ``rerun_stale`` also
-    every run made by other code (another code fingerprint, or none recorded) — then rebuild the tables."""
+    every run made by other code (another code fingerprint, or none recorded) — then rebuild the tables.
+    ``dry_run``: log each run that would run and why (:func:`stale_reason`), run nothing, return None."""
     if suite_name not in SUITES:
         raise ValueError(f"unknown suite {suite_name!r}; allowed: {sorted(SUITES)}")
     suite = SUITES[suite_name]
@@ -243,9 +271,14 @@ def run_suite(suite_name: str, policies: list[str], out: str = "results", worker
                 skipped += 1
             else:
                 jobs.append((suite_name, policy, condition, spec, path, commit, fingerprint, code))
+                if dry_run:
+                    why = stale_reason(path, suite["version"], fingerprint, code, policy, spec["env_id"])
+                    log(f"would run {policy} on {condition}: {why}")
     total = len(jobs) + skipped
     log(f"suite {suite_name} v{suite['version']}: {total} runs, {skipped} already done, {len(jobs)} to run "
         f"on {workers} worker(s)")
+    if dry_run:
+        return None
     if not jobs:
         log("nothing to recompute")
     done, t0 = 0, time.perf_counter()
@@ -423,7 +456,8 @@ def provenance(board: dict) -> list[str]:
             "reused until it is deleted or re-run with `--rerun-stale`." + dirty, "", code, ""]
 
 
-def main_cli(suite: str, policies: list[str] | None, out: str | None, workers: int, rerun_stale: bool = False) -> int:
+def main_cli(suite: str, policies: list[str] | None, out: str | None, workers: int, rerun_stale: bool = False,
+             dry_run: bool = False) -> int:
     """``prosthenv leaderboard``; ``out`` empty or None: the suite's :func:`default_out`."""
     from prosthenv.baselines import is_policy, list_policies, policy_choices
 
@@ -437,10 +471,13 @@ def main_cli(suite: str, policies: list[str] | None, out: str | None, workers: i
         return 2
     out = out or default_out(suite)
     try:
-        run_suite(suite, policies, out, workers, log=lambda m: print(m, flush=True), rerun_stale=rerun_stale)
+        board = run_suite(suite, policies, out, workers, log=lambda m: print(m, flush=True), rerun_stale=rerun_stale,
+                          dry_run=dry_run)
     except KeyboardInterrupt:
         print("interrupted: finished runs are kept; rerun the same command to resume", file=sys.stderr)
         return 130
+    if board is None:  # dry run
+        return 0
     stem = SUITES[suite].get("stem", "leaderboard")
     print(f"wrote {os.path.join(out, stem)}.md, .json, .html and plots/")
     return 0

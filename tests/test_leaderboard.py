@@ -214,3 +214,30 @@ def test_full_suite_tables_show_the_thesis_table_9_1_beside_the_thesis_hardware_
     assert next(x for x in lines if x.startswith("| `vi`")) == "| `vi` | – | – | – | – |"  # runs with falls: no entry
     assert "| thesis hardware, sensor | 0.0228 | 0.0230 | 0.0179 | 0.0150 |" in lines
     assert lb.table_9_1({"conditions": {"tt-flat-S1": []}}) == []  # other suites: no such section
+
+
+def test_dry_run_names_the_code_that_made_a_run_stale_and_runs_nothing(tiny_suite, tmp_path):
+    # a re-run of the full suites costs hours: a user must see what would run, and why, before starting it
+    lb.run_suite(tiny_suite, ["pd"], str(tmp_path), workers=1, log=lambda m: None)
+    path = tmp_path / "runs" / "tiny" / "pd__flat-S1.json"
+    run = json.loads(path.read_text())
+    assert run["code_parts"]["prosthenv:human.py"] and run["code_parts"]["prosthenv.baselines:pd.py"]
+    assert "prosthenv:envs/transtibial.py" not in run["code_parts"]  # not a transfemoral run's code
+    # as if the run had been made before an edit of the virtual human and of nothing else
+    run["code_fingerprint"] = run["code_fingerprint_all"] = "0" * 64
+    run["code_parts"]["prosthenv:human.py"] = "f" * 16
+    path.write_text(json.dumps(run))
+    logs = []
+    assert lb.run_suite(tiny_suite, ["pd"], str(tmp_path), workers=1, log=logs.append, rerun_stale=True,
+                        dry_run=True) is None
+    assert "would run pd on flat-S1: code: prosthenv:human.py" in logs
+    assert json.loads(path.read_text())["code_fingerprint"] == "0" * 64  # nothing ran
+    del run["code_parts"]
+    path.write_text(json.dumps(run))
+    logs.clear()
+    lb.run_suite(tiny_suite, ["pd"], str(tmp_path), workers=1, log=logs.append, rerun_stale=True, dry_run=True)
+    assert "would run pd on flat-S1: code: unknown" in logs
+    path.unlink()
+    logs.clear()
+    lb.run_suite(tiny_suite, ["pd"], str(tmp_path), workers=1, log=logs.append, dry_run=True)
+    assert "would run pd on flat-S1: missing" in logs
