@@ -103,13 +103,19 @@ def _hash_files(h, files: list[tuple[str, str]]) -> None:
         h.update(_file_digest(path).encode())
 
 
+def _env_files(env_id: str | None, policy: str | None) -> list[tuple[str, str]]:
+    """(key, path) of the environment's files a run hashes: the modules of :func:`env_modules` and every
+    data file, sorted by key."""
+    modules = set(env_modules(env_id, policy))
+    return [(k, p) for k, p in _package_files((ENV_PACKAGE,)) if k in modules or not k.endswith(".py")]
+
+
 @functools.lru_cache(maxsize=None)
 def env_fingerprint(env_id: str | None = None, policy: str | None = None) -> str:
     """The environment part: the modules of :func:`env_modules` (``env_id`` None: the whole ``prosthenv``
     package without :data:`EXCLUDED`), the shipped data and the versions."""
     h = hashlib.sha256()
-    modules = set(env_modules(env_id, policy))
-    _hash_files(h, [(k, p) for k, p in _package_files((ENV_PACKAGE,)) if k in modules or not k.endswith(".py")])
+    _hash_files(h, _env_files(env_id, policy))
     h.update(_versions_text().encode())
     return h.hexdigest()
 
@@ -196,12 +202,6 @@ def _parent_inits(keys: list[str]) -> set[str]:
 RUNNER_MODULES = ("prosthenv", "prosthenv.evaluate")
 
 
-def _sb3_prefix() -> str:
-    from prosthenv.baselines import SB3_PREFIX
-
-    return SB3_PREFIX
-
-
 def env_entry_module(env_id: str) -> str | None:
     """The module that defines the env class of the registered ``env_id`` (None for an id this package
     does not register, whose code this fingerprint cannot follow)."""
@@ -229,9 +229,11 @@ def env_modules(env_id: str | None, policy: str | None = None) -> list[str]:
         return [k for k, _ in _package_files((ENV_PACKAGE,)) if k.endswith(".py")]
     start = {entry, *RUNNER_MODULES}
     if policy is not None:
+        from prosthenv.baselines import SB3_PREFIX
+
         for key in policy_modules(policy):
             start |= _imported_modules(key, (ENV_PACKAGE,))
-        if not policy.startswith(_sb3_prefix()):  # environment classes a registry entry names itself
+        if not policy.startswith(SB3_PREFIX):  # environment classes a registry entry names itself
             start |= {m for m in _defining_modules(policy) if _module_key(m, (ENV_PACKAGE,)) is not None}
     keys = _closure(start, (ENV_PACKAGE,))
     return sorted(set(keys) | _parent_inits(keys))
@@ -328,17 +330,22 @@ def _outside_sources(policy: str) -> list[str]:
     return out
 
 
+def _policy_files(policy: str) -> list[tuple[str, str]]:
+    """(key, path) of the modules of :func:`policy_modules`."""
+    files = []
+    for key in policy_modules(policy):
+        pkg, rel = key.split(":", 1)
+        files.append((key, os.path.join(_package_root(pkg), rel)))
+    return files
+
+
 def policy_code_digest(policy: str) -> str:
     """The policy part of a run's fingerprint: its modules (:func:`policy_modules`), its factory's code and
     values, the env kwargs it asks for, and :func:`prosthenv.baselines.make_policy`'s code."""
     from prosthenv.baselines import POLICY_ENV_KWARGS, SB3_PREFIX, _REGISTRY, make_policy
 
     h = hashlib.sha256()
-    roots = {pkg: _package_root(pkg) for pkg in POLICY_PACKAGES}
-    for key in policy_modules(policy):
-        pkg, rel = key.split(":", 1)
-        h.update(key.encode())
-        h.update(_file_digest(os.path.join(roots[pkg], rel)).encode())
+    _hash_files(h, _policy_files(policy))
     parts: list[str] = [repr(sorted(POLICY_ENV_KWARGS.get(policy, {}).items()))]
     _callable_parts(make_policy, parts, set())
     if not policy.startswith(SB3_PREFIX):
@@ -355,12 +362,7 @@ def code_parts(policy: str, env_id: str) -> dict[str, str]:
     (``prosthenv.baselines:path``), of the policy part as a whole (``policy``: its modules, factory, values
     and env kwargs) and of the versions (``versions``). A run file keeps them, so when its fingerprint
     no longer matches, the parts that differ say what changed (``prosthenv leaderboard --dry-run``)."""
-    modules = set(env_modules(env_id, policy))
-    parts = {k: _file_digest(p) for k, p in _package_files((ENV_PACKAGE,)) if k in modules or not k.endswith(".py")}
-    roots = {pkg: _package_root(pkg) for pkg in POLICY_PACKAGES}
-    for key in policy_modules(policy):
-        pkg, rel = key.split(":", 1)
-        parts[key] = _file_digest(os.path.join(roots[pkg], rel))
+    parts = {k: _file_digest(p) for k, p in _env_files(env_id, policy) + _policy_files(policy)}
     parts["policy"] = policy_code_digest(policy)
     parts["versions"] = hashlib.sha256(_versions_text().encode()).hexdigest()
     return {k: v[:16] for k, v in parts.items()}  # a diagnosis, not the proof: 64 bits each are plenty
