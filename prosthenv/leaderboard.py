@@ -162,21 +162,12 @@ def policy_fingerprint(policy: str) -> str | None:
     return h.hexdigest()
 
 
-def _done(path: str, version: int, fingerprint: str | None = None, code: str | None = None) -> bool:
-    """Whether the run file exists for this suite version and agent files (and, with ``code``, was made
-    by code with that fingerprint)."""
-    try:
-        with open(path) as f:
-            doc = json.load(f)
-    except (OSError, json.JSONDecodeError):
-        return False
-    return (doc.get("suite", {}).get("version") == version and doc.get("policy_fingerprint") == fingerprint
-            and (code is None or doc.get("code_fingerprint") == code))
-
-
-def stale_reason(path: str, version: int, fingerprint: str | None, code: str, policy: str, env_id: str) -> str | None:
-    """Why the run file must be (re)run with ``--rerun-stale``, None if it is current: ``"missing"``,
-    ``"suite version"``, ``"agent files"`` or ``"code: <parts that changed>"``."""
+def stale_reason(path: str, version: int, fingerprint: str | None = None, code: str | None = None,
+                 explain: tuple[str, str] | None = None) -> str | None:
+    """Why the run file must be (re)run, None if it can be reused: ``"missing"``, ``"suite version"``,
+    ``"agent files"`` (``fingerprint``: :func:`policy_fingerprint`), or, when ``code`` is given, ``"code"``
+    for another code fingerprint — with ``explain = (policy, env_id)`` followed by the code parts that
+    changed (:func:`prosthenv.fingerprint.changed_parts`)."""
     try:
         with open(path) as f:
             doc = json.load(f)
@@ -186,9 +177,15 @@ def stale_reason(path: str, version: int, fingerprint: str | None, code: str, po
         return "suite version"
     if doc.get("policy_fingerprint") != fingerprint:
         return "agent files"
-    if doc.get("code_fingerprint") == code:
+    if code is None or doc.get("code_fingerprint") == code:
         return None
-    return "code: " + ", ".join(changed_parts(doc.get("code_parts"), policy, env_id))
+    return "code" if explain is None else "code: " + ", ".join(changed_parts(doc.get("code_parts"), *explain))
+
+
+def _done(path: str, version: int, fingerprint: str | None = None, code: str | None = None) -> bool:
+    """Whether the run file exists for this suite version and agent files (and, with ``code``, was made
+    by code with that fingerprint)."""
+    return stale_reason(path, version, fingerprint, code) is None
 
 
 def _write_atomic(doc: dict, path: str) -> None:
@@ -267,12 +264,13 @@ def run_suite(suite_name: str, policies: list[str], out: str = "results", worker
             code = code_fingerprint(policy, spec["env_id"])
             path = run_path(out, suite_name, policy, condition)
             restamp_if_same_code(path, policy, spec["env_id"])
-            if _done(path, suite["version"], fingerprint, code if rerun_stale else None):
+            why = stale_reason(path, suite["version"], fingerprint, code if rerun_stale else None,
+                               (policy, spec["env_id"]) if dry_run else None)
+            if why is None:
                 skipped += 1
             else:
                 jobs.append((suite_name, policy, condition, spec, path, commit, fingerprint, code))
                 if dry_run:
-                    why = stale_reason(path, suite["version"], fingerprint, code, policy, spec["env_id"])
                     log(f"would run {policy} on {condition}: {why}")
     total = len(jobs) + skipped
     log(f"suite {suite_name} v{suite['version']}: {total} runs, {skipped} already done, {len(jobs)} to run "
