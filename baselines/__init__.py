@@ -22,15 +22,33 @@ from prosthenv.baselines.impedance import OSL_PUBLISHED, TUNED, ImpedanceFSMConf
 from prosthenv.baselines.passive import PassivePolicy
 from prosthenv.baselines.pd import PD_MODE, PDConfig, PDPolicy
 from prosthenv.baselines.rmraic import RMRAIC_H19, RMRAICConfig, RMRAICPolicy
+from prosthenv.baselines.user import PY_PREFIX, SPEC_FORMS, is_user_spec, load_user_policy
 from prosthenv.baselines.variable_impedance import VI_TUNED, VariableImpedancePolicy
 
-_REGISTRY: dict[str, Callable[[gym.Env], Policy]] = {
+
+class _Registry(dict):
+    """Policy name → factory ``factory(env) -> Policy``. The built-in policies are its items; a ``py:`` name
+    (a controller outside the package, :mod:`prosthenv.baselines.user`) is loaded on its first lookup
+    (``name in _REGISTRY``, ``_REGISTRY[name]``) and kept out of iteration, so :func:`list_policies` lists
+    the built-ins. A ``py:`` name that cannot be loaded raises ValueError saying why."""
+
+    def __contains__(self, name: object) -> bool:
+        return dict.__contains__(self, name) or (isinstance(name, str) and is_user_spec(name)
+                                                 and _load_user(name) is not None)
+
+    def __getitem__(self, name: str) -> Callable[[gym.Env], Policy]:
+        if not dict.__contains__(self, name) and is_user_spec(name):
+            return _load_user(name)
+        return dict.__getitem__(self, name)
+
+
+_REGISTRY: _Registry = _Registry({
     "passive": PassivePolicy,
     "pd": PDPolicy,
     "pd-mode": lambda env: PDPolicy(env, PD_MODE),
     "impedance-fsm": lambda env: ImpedanceFSMPolicy(env, OSL_PUBLISHED),
     "impedance-fsm-tuned": lambda env: ImpedanceFSMPolicy(env, TUNED),
-}
+})
 for _v in IDCLFQP_VARIANTS:  # one implementation, configured: idclfqp-nosensor, -forceest, -sensor, -ess
     _REGISTRY[f"idclfqp-{_v}"] = (lambda v: lambda env: IDCLFQPPolicy(env, IDCLFQPConfig(variant=v)))(_v)
 _REGISTRY["idclfqp-oracle"] = OraclePolicy  # full-order upper bound; needs obs_mode="full"
@@ -58,6 +76,21 @@ POLICY_ACTUATION: dict[str, tuple[str, ...]] = {
 }
 
 
+#: ``py:`` policies loaded in this process: name → factory (their needs go into the two tables above).
+_USER: dict[str, Callable[[gym.Env], Policy]] = {}
+
+
+def _load_user(name: str) -> Callable[[gym.Env], Policy]:
+    """Load the ``py:`` policy ``name`` once per process; record its ``ENV_KWARGS`` and ``ACTUATIONS``."""
+    if name not in _USER:
+        user = load_user_policy(name, ACTUATIONS)
+        POLICY_ENV_KWARGS[name] = user.env_kwargs
+        if user.actuations is not None:
+            POLICY_ACTUATION[name] = user.actuations
+        _USER[name] = user.factory
+    return _USER[name]
+
+
 def actuation(env_id: str, env_kwargs: dict | None = None) -> str:
     """The actuation (:data:`ACTUATIONS`) of ``env_id`` made with ``env_kwargs``."""
     if env_id != TRANSTIBIAL_ENV:
@@ -70,12 +103,17 @@ def supports(policy: str, env_id: str, env_kwargs: dict | None = None) -> bool:
     they fail on a shape mismatch.)"""
     if policy.startswith(SB3_PREFIX):
         return True
+    if is_user_spec(policy):
+        _load_user(policy)  # its ACTUATIONS
     return actuation(env_id, env_kwargs) in POLICY_ACTUATION.get(policy, ("knee_ankle",))
 
 
 def register_policy(name: str, factory: Callable[[gym.Env], Policy]) -> None:
     """Add a policy factory ``factory(env) -> Policy`` under ``name``."""
-    if name in _REGISTRY:
+    if name.startswith((SB3_PREFIX, PY_PREFIX)):
+        raise ValueError(f"policy names starting with {SB3_PREFIX!r} or {PY_PREFIX!r} are loaded, not registered: "
+                         f"{name!r}")
+    if dict.__contains__(_REGISTRY, name):
         raise ValueError(f"policy {name!r} is already registered")
     _REGISTRY[name] = factory
 
@@ -88,14 +126,39 @@ SB3_PREFIX = "sb3:"
 """``sb3:PATH/model.zip`` names a trained agent written by ``prosthenv train``."""
 
 
+def policy_error(name: str) -> str | None:
+    """Why ``name`` is not a policy (None if it is): unknown, no such agent file, or a ``py:`` controller
+    that cannot be loaded (the loader's reason)."""
+    if is_user_spec(name):
+        try:
+            _load_user(name)
+        except Exception as exc:  # the user's module may raise anything at import
+            return f"{type(exc).__name__}: {exc}" if not isinstance(exc, ValueError) else str(exc)
+        return None
+    if dict.__contains__(_REGISTRY, name):
+        return None
+    if name.startswith(SB3_PREFIX):
+        path = name[len(SB3_PREFIX):]
+        return None if os.path.exists(path) else f"no trained agent at {path!r}"
+    return f"unknown policy {name!r}; allowed: {policy_choices()}"
+
+
 def is_policy(name: str) -> bool:
-    """Is ``name`` a registered policy or an existing ``sb3:`` agent file?"""
-    return name in _REGISTRY or (name.startswith(SB3_PREFIX) and os.path.exists(name[len(SB3_PREFIX):]))
+    """Is ``name`` a registered policy, an existing ``sb3:`` agent file or a loadable ``py:`` controller?"""
+    return policy_error(name) is None
+
+
+def policy_env_kwargs(name: str) -> dict:
+    """The env kwargs ``name`` needs (:data:`POLICY_ENV_KWARGS`; a ``py:`` controller's ``ENV_KWARGS``)."""
+    if is_user_spec(name):
+        _load_user(name)
+    return dict(POLICY_ENV_KWARGS.get(name, {}))
 
 
 def policy_choices() -> str:
     """What a policy name may be (for error messages)."""
-    return f"{', '.join(list_policies())}, or {SB3_PREFIX}PATH/model.zip of a trained agent"
+    return (f"{', '.join(list_policies())}, {SB3_PREFIX}PATH/model.zip of a trained agent, or your own "
+            f"controller as {SPEC_FORMS}")
 
 
 def make_policy(name: str, env: gym.Env) -> Policy:
@@ -109,4 +172,4 @@ def make_policy(name: str, env: gym.Env) -> Policy:
     return _REGISTRY[name](env)
 
 
-__all__ = ["Policy", "AdaptiveConfig", "AdaptivePolicy", "VariableImpedancePolicy", "RMRAICConfig", "RMRAICPolicy", "IDCLFQPConfig", "IDCLFQPPolicy", "ImpedanceFSMConfig", "ImpedanceFSMPolicy", "PDConfig", "PDPolicy", "PassivePolicy", "make_policy", "list_policies", "register_policy"]
+__all__ = ["Policy", "AdaptiveConfig", "AdaptivePolicy", "VariableImpedancePolicy", "RMRAICConfig", "RMRAICPolicy", "IDCLFQPConfig", "IDCLFQPPolicy", "ImpedanceFSMConfig", "ImpedanceFSMPolicy", "PDConfig", "PDPolicy", "PassivePolicy", "make_policy", "list_policies", "register_policy", "policy_env_kwargs", "policy_error", "PY_PREFIX"]

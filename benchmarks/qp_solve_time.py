@@ -16,14 +16,14 @@ import gymnasium as gym
 import numpy as np
 
 import prosthenv  # noqa: F401
-from prosthenv.baselines import POLICY_ENV_KWARGS, make_policy
+from prosthenv.baselines import make_policy, policy_env_kwargs
 
 VARIANTS = ("idclfqp-sensor", "idclfqp-nosensor", "idclfqp-forceest", "idclfqp-ess", "idclfqp-oracle")
 
 
 def measure(policy: str, subject: str, strides: int, seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
     env = gym.make("prosthenv/TransfemoralWalk-v0", subject=subject, max_strides=strides,
-                   **POLICY_ENV_KWARGS.get(policy, {}))
+                   **policy_env_kwargs(policy))
     pol = make_policy(policy, env)
     obs, _ = env.reset(seed=seed)
     pol.reset()

@@ -74,10 +74,11 @@ def _cmd_train(args: argparse.Namespace) -> int:
 def _policy_env_kwargs(args: argparse.Namespace) -> dict | None:
     """Check ``--policy``, ``--env``, ``--env-kwargs``; print what was wrong and what is allowed."""
     import prosthenv
-    from prosthenv.baselines import is_policy, policy_choices
+    from prosthenv.baselines import policy_error
 
-    if not is_policy(args.policy):
-        print(f"error: unknown policy {args.policy!r}; allowed: {policy_choices()}", file=sys.stderr)
+    problem = policy_error(args.policy)
+    if problem:
+        print(f"error: {problem}", file=sys.stderr)
         return None
     if args.env not in gym.registry or not args.env.startswith("prosthenv/"):
         print(f"error: unknown env id {args.env!r}; allowed: {', '.join(prosthenv.ENV_IDS)}", file=sys.stderr)
@@ -172,7 +173,7 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
 
 
 def _policy_env_args(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--policy", required=True, help="registered policy name (see `prosthenv list`) or sb3:PATH/model.zip")
+    p.add_argument("--policy", required=True, help="registered policy name (see `prosthenv list`), sb3:PATH/model.zip, or your own controller: py:FILE.py:FACTORY")
     p.add_argument("--env", default="prosthenv/TransfemoralWalk-v0", help="environment id")
     p.add_argument("--env-kwargs", default="", help="JSON object of gymnasium.make kwargs")
 

@@ -149,11 +149,16 @@ def _module_key(module: str, packages: tuple[str, ...] = POLICY_PACKAGES) -> str
 def _imported_modules(key: str, packages: tuple[str, ...] = POLICY_PACKAGES) -> set[str]:
     """Modules of ``packages`` that the module file ``key`` imports anywhere in its body."""
     pkg, rel = key.split(":", 1)
-    path = os.path.join(_package_root(pkg), rel)
-    with open(path) as f:
-        tree = ast.parse(f.read())
     here = (pkg + "." + rel[:-3].replace(os.sep, ".")).removesuffix(".__init__")
     package = here if rel.endswith("__init__.py") else here.rpartition(".")[0]
+    return _file_imports(os.path.join(_package_root(pkg), rel), package, packages)
+
+
+def _file_imports(path: str, package: str, packages: tuple[str, ...]) -> set[str]:
+    """Modules of ``packages`` that the Python file ``path`` (of package ``package``, for relative
+    imports) imports anywhere in its body."""
+    with open(path) as f:
+        tree = ast.parse(f.read())
     out: set[str] = set()
     for node in ast.walk(tree):
         if isinstance(node, ast.Import):
@@ -235,6 +240,7 @@ def env_modules(env_id: str | None, policy: str | None = None) -> list[str]:
             start |= _imported_modules(key, (ENV_PACKAGE,))
         if not policy.startswith(SB3_PREFIX):  # environment classes a registry entry names itself
             start |= {m for m in _defining_modules(policy) if _module_key(m, (ENV_PACKAGE,)) is not None}
+            start |= _outside_imports(policy, (ENV_PACKAGE,))
     keys = _closure(start, (ENV_PACKAGE,))
     return sorted(set(keys) | _parent_inits(keys))
 
@@ -303,7 +309,7 @@ def policy_modules(policy: str) -> list[str]:
         return sorted(set(agents) | set(policy_modules(baseline) if baseline else ()))
     if policy not in _REGISTRY:
         raise ValueError(f"unknown policy {policy!r}; registered: {sorted(_REGISTRY)}")
-    return _closure(_defining_modules(policy))
+    return _closure(_defining_modules(policy) | _outside_imports(policy, POLICY_PACKAGES))
 
 
 def _defining_modules(policy: str) -> set[str]:
@@ -315,10 +321,11 @@ def _defining_modules(policy: str) -> set[str]:
     return modules
 
 
-def _outside_sources(policy: str) -> list[str]:
-    """Digests of the source files of modules outside :data:`PACKAGES` that define a registered policy
-    (one added with :func:`prosthenv.baselines.register_policy` from a user's module; what those modules
-    import is not followed). Installed libraries (numpy, gymnasium, …) are versioned, not hashed."""
+def _outside_modules(policy: str) -> list[tuple[str, str]]:
+    """(name, source file) of the modules outside :data:`PACKAGES` that define a policy: a ``py:`` controller's
+    module (:mod:`prosthenv.baselines.user`) or one that called :func:`prosthenv.baselines.register_policy`.
+    Installed libraries (numpy, gymnasium, …) are versioned, not hashed; what those modules import from
+    outside ``prosthenv`` is not followed."""
     out = []
     for name in sorted(_defining_modules(policy)):
         top = name.split(".")[0]
@@ -326,7 +333,26 @@ def _outside_sources(policy: str) -> list[str]:
             continue
         path = getattr(sys.modules[name], "__file__", None)
         if path and path.endswith(".py") and not any(d in path for d in ("site-packages", "dist-packages")):
-            out.append(f"{name}:{_file_digest(path)}")
+            out.append((name, path))
+    return out
+
+
+def outside_sources(policy: str) -> list[str]:
+    """Digests of the source files of :func:`_outside_modules` (none for a trained agent): code that no
+    whole-package fingerprint (:func:`code_fingerprint` of None) covers."""
+    from prosthenv.baselines import SB3_PREFIX
+
+    if policy.startswith(SB3_PREFIX):
+        return []
+    return [f"{name}:{_file_digest(path)}" for name, path in _outside_modules(policy)]
+
+
+def _outside_imports(policy: str, packages: tuple[str, ...]) -> set[str]:
+    """Modules of ``packages`` that the modules of :func:`_outside_modules` import (a user's controller
+    built on ``prosthenv.baselines.pd`` depends on it)."""
+    out: set[str] = set()
+    for name, path in _outside_modules(policy):
+        out |= _file_imports(path, name.rpartition(".")[0], packages)
     return out
 
 
@@ -342,15 +368,15 @@ def _policy_files(policy: str) -> list[tuple[str, str]]:
 def policy_code_digest(policy: str) -> str:
     """The policy part of a run's fingerprint: its modules (:func:`policy_modules`), its factory's code and
     values, the env kwargs it asks for, and :func:`prosthenv.baselines.make_policy`'s code."""
-    from prosthenv.baselines import POLICY_ENV_KWARGS, SB3_PREFIX, _REGISTRY, make_policy
+    from prosthenv.baselines import SB3_PREFIX, _REGISTRY, make_policy, policy_env_kwargs
 
     h = hashlib.sha256()
     _hash_files(h, _policy_files(policy))
-    parts: list[str] = [repr(sorted(POLICY_ENV_KWARGS.get(policy, {}).items()))]
+    parts: list[str] = [repr(sorted(policy_env_kwargs(policy).items()))]
     _callable_parts(make_policy, parts, set())
     if not policy.startswith(SB3_PREFIX):
         _callable_parts(_REGISTRY[policy], parts, set())
-        parts += _outside_sources(policy)
+        parts += outside_sources(policy)
     h.update("\n".join(parts).encode())
     return h.hexdigest()
 
@@ -363,6 +389,10 @@ def code_parts(policy: str, env_id: str) -> dict[str, str]:
     and env kwargs) and of the versions (``versions``). A run file keeps them, so when its fingerprint
     no longer matches, the parts that differ say what changed (``prosthenv leaderboard --dry-run``)."""
     parts = {k: _file_digest(p) for k, p in _env_files(env_id, policy) + _policy_files(policy)}
+    from prosthenv.baselines import SB3_PREFIX
+
+    if not policy.startswith(SB3_PREFIX):  # a user's controller file, named by its module
+        parts.update({f"user:{name}": _file_digest(path) for name, path in _outside_modules(policy)})
     parts["policy"] = policy_code_digest(policy)
     parts["versions"] = hashlib.sha256(_versions_text().encode()).hexdigest()
     return {k: v[:16] for k, v in parts.items()}  # a diagnosis, not the proof: 64 bits each are plenty

@@ -25,7 +25,7 @@ import time
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from typing import Any
 
-from prosthenv.fingerprint import changed_parts, code_fingerprint, code_parts, env_fingerprint
+from prosthenv.fingerprint import changed_parts, code_fingerprint, code_parts, env_fingerprint, outside_sources
 
 FLAT_CONDITIONS = {
     "flat-S1": {"env_id": "prosthenv/TransfemoralWalk-v0", "env_kwargs": {"subject": "S1"}},
@@ -202,7 +202,8 @@ def restamp_if_same_code(path: str, policy: str, env_id: str) -> bool:
     build's) the current per-policy fingerprint: identical code everywhere means identical code of the
     policy, so the run stays current when some other policy's code changes later. A current run without
     recorded code parts (:func:`prosthenv.fingerprint.code_parts`, made before stop 26) gets today's,
-    which are its own. True if it rewrote the file."""
+    which are its own. Never for a policy with code outside the packages (a ``py:`` controller), which no
+    whole-code fingerprint covers. True if it rewrote the file."""
     try:
         with open(path) as f:
             doc = json.load(f)
@@ -216,7 +217,7 @@ def restamp_if_same_code(path: str, policy: str, env_id: str) -> bool:
         _write_atomic(doc, path)
         return True
     whole = doc.get("code_fingerprint_all", doc.get("code_fingerprint"))
-    if whole != code_fingerprint():
+    if whole != code_fingerprint() or outside_sources(policy):  # a user's file is in no whole-code fingerprint
         return False
     doc["code_fingerprint"], doc["code_fingerprint_all"] = code, whole
     doc["code_parts"] = code_parts(policy, env_id)
@@ -345,15 +346,17 @@ def write_tables(suite_name: str, policies: list[str], out: str, fingerprints: d
 
 
 def regenerate_command(board: dict) -> str:
-    """The command that rebuilds this table: trained agents (``sb3:``) are not run by default, so a table
-    with agents names its policies."""
-    from prosthenv.baselines import SB3_PREFIX, list_policies
+    """The command that rebuilds this table: its policies are named unless they are exactly the default
+    run's (every built-in policy that runs on one of the suite's conditions) — trained agents (``sb3:``)
+    and controllers from outside the package (``py:``) are never run by default."""
+    from prosthenv.baselines import list_policies, supports
 
     cmd = f"prosthenv leaderboard --suite {board['suite']}"
-    agents = sorted({r["policy"] for rows in board["conditions"].values() for r in rows
-                     if r["policy"].startswith(SB3_PREFIX)})
-    if agents:
-        cmd += " --policies " + ",".join(list_policies() + agents)
+    listed = sorted({r["policy"] for rows in board["conditions"].values() for r in rows})
+    conditions = SUITES[board["suite"]]["conditions"].values() if board["suite"] in SUITES else ()
+    default = {p for p in list_policies() if any(supports(p, c["env_id"], c["env_kwargs"]) for c in conditions)}
+    if set(listed) != default:
+        cmd += " --policies " + ",".join(listed)
     return cmd
 
 
@@ -457,12 +460,12 @@ def provenance(board: dict) -> list[str]:
 def main_cli(suite: str, policies: list[str] | None, out: str | None, workers: int, rerun_stale: bool = False,
              dry_run: bool = False) -> int:
     """``prosthenv leaderboard``; ``out`` empty or None: the suite's :func:`default_out`."""
-    from prosthenv.baselines import is_policy, list_policies, policy_choices
+    from prosthenv.baselines import list_policies, policy_error
 
     policies = policies or list_policies()
-    bad = [p for p in policies if not is_policy(p)]
-    if bad:
-        print(f"error: unknown policy {bad[0]!r}; allowed: {policy_choices()}", file=sys.stderr)
+    problems = [e for e in map(policy_error, policies) if e]
+    if problems:
+        print(f"error: {problems[0]}", file=sys.stderr)
         return 2
     if suite not in SUITES:
         print(f"error: unknown suite {suite!r}; allowed: {', '.join(sorted(SUITES))}", file=sys.stderr)

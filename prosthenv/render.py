@@ -23,9 +23,9 @@ def record(policy_name: str, out: str, env_id: str = "prosthenv/TransfemoralWalk
 
     if fps < 1:
         raise ValueError(f"fps must be >= 1, got {fps}")
-    from prosthenv.baselines import POLICY_ENV_KWARGS
+    from prosthenv.baselines import policy_env_kwargs
 
-    kwargs = {**POLICY_ENV_KWARGS.get(policy_name, {}), **(env_kwargs or {}), "max_strides": strides, "render_mode": "rgb_array",
+    kwargs = {**policy_env_kwargs(policy_name), **(env_kwargs or {}), "max_strides": strides, "render_mode": "rgb_array",
               "width": width, "height": height}
     env = gym.make(env_id, **kwargs)
     frames = 0

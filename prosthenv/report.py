@@ -185,6 +185,8 @@ COLUMNS = ("#", "policy", "fall rate [95 % CI]", "strides", "RMSE knee [CI]", "R
 def html_page(board: dict, images: list[tuple[str, str]]) -> str:
     """Static page: one ranked table per condition, then the plots. No scripts, no external assets."""
     e = html.escape
+    from prosthenv.leaderboard import regenerate_command  # (leaderboard imports this module)
+
     parts = ["<!DOCTYPE html>", '<html lang="en"><head><meta charset="utf-8">',
              f"<title>prosthenv leaderboard — {e(board['suite'])} v{board['version']}</title>",
              "<style>body{font-family:sans-serif;margin:2em;max-width:1400px;color:#222}"
@@ -198,7 +200,7 @@ def html_page(board: dict, images: list[tuple[str, str]]) -> str:
              "Intervals: 95 % over seeds (Student-t; Wilson for the fall rate). CoT: prosthesis positive "
              "work / (body weight × distance). Mean cycle: RMSE of the mean gait cycle over all strides (the "
              "thesis's Table 9.1 definition). Metric definitions: <code>prosthenv/metrics.py</code>. "
-             f"Regenerate: <code>prosthenv leaderboard --suite {e(board['suite'])}</code>.</p>"]
+             f"Regenerate: <code>{e(regenerate_command(board))}</code>.</p>"]
     for cond, rows in board["conditions"].items():
         parts.append(f'<h2 id="{e(cond)}">{e(cond)}</h2><table><tr>' + "".join(f"<th>{c}</th>" for c in COLUMNS) + "</tr>")
         for k, r in enumerate(rows, 1):

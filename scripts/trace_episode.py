@@ -21,7 +21,7 @@ import gymnasium as gym
 import numpy as np
 
 import prosthenv  # noqa: F401  (registers the envs)
-from prosthenv.baselines import POLICY_ENV_KWARGS, make_policy
+from prosthenv.baselines import make_policy, policy_env_kwargs
 from prosthenv.params import CONTACT_RADIUS
 
 COLUMNS = ("t", "stride", "phase", "state", "contacts", "knee", "knee_d", "ankle", "ankle_d", "tau_knee",
@@ -37,7 +37,7 @@ def prosthesis_foot_clearance(env) -> np.ndarray:
 def episode(policy: str, env_id: str, env_kwargs: dict, seed: int, strides: int) -> Iterator[tuple]:
     """Run one seeded episode of a registered policy; yield ``(env.unwrapped, policy, info)`` after every
     control step (the env is closed when the episode ends)."""
-    env = gym.make(env_id, **{**POLICY_ENV_KWARGS.get(policy, {}), **env_kwargs, "max_strides": strides})
+    env = gym.make(env_id, **{**policy_env_kwargs(policy), **env_kwargs, "max_strides": strides})
     try:
         u = env.unwrapped
         pol = make_policy(policy, env)
