@@ -15,6 +15,7 @@ plots in ``OUT/plots/`` (:mod:`prosthenv.report`) are rebuilt from the run files
 
 from __future__ import annotations
 
+import glob
 import hashlib
 import json
 import math
@@ -289,7 +290,36 @@ def run_suite(suite_name: str, policies: list[str], out: str = "results", worker
                 done += 1
                 log(progress_line(done, len(jobs), skipped, time.perf_counter() - t0,
                                   f"{policy} on {condition} ({wall:.0f} s)"))
-    return write_tables(suite_name, policies, out, fingerprints)
+    shown = tabled_policies(suite_name, policies, out, log)
+    fingerprints.update({p: policy_fingerprint(p) for p in shown if p not in fingerprints})
+    return write_tables(suite_name, shown, out, fingerprints)
+
+
+def tabled_policies(suite_name: str, policies: list[str], out: str, log=print) -> list[str]:
+    """The policies the tables show: ``policies`` and every other policy with a run file of this suite
+    version in ``out`` — so ``--policies`` says what to run, not what to show, and adding one policy adds
+    its rows to a table instead of replacing it (delete a policy's run files to drop its rows). A policy
+    whose run files are there but that cannot be loaded here (a deleted agent or controller file) is left
+    out, with a log line."""
+    from prosthenv.baselines import policy_error
+
+    version, found = SUITES[suite_name]["version"], set()
+    for path in sorted(glob.glob(os.path.join(out, "runs", suite_name, "*.json"))):
+        try:
+            with open(path) as f:
+                doc = json.load(f)
+        except (OSError, json.JSONDecodeError):
+            continue
+        if doc.get("suite", {}).get("version") == version and isinstance(doc.get("policy"), str):
+            found.add(doc["policy"])
+    extra = []
+    for policy in sorted(found - set(policies)):
+        problem = policy_error(policy)
+        if problem:
+            log(f"not in the tables: {policy} ({problem})")
+        else:
+            extra.append(policy)
+    return list(policies) + extra
 
 
 def progress_line(done: int, todo: int, skipped: int, elapsed: float, what: str, width: int = 20) -> str:

@@ -241,3 +241,18 @@ def test_dry_run_names_the_code_that_made_a_run_stale_and_runs_nothing(tiny_suit
     logs.clear()
     lb.run_suite(tiny_suite, ["pd"], str(tmp_path), workers=1, log=logs.append, dry_run=True)
     assert "would run pd on flat-S1: missing" in logs
+
+
+def test_running_one_more_policy_adds_its_rows_instead_of_replacing_the_table(tiny_suite, tmp_path):
+    lb.run_suite(tiny_suite, ["pd"], str(tmp_path), workers=1, log=lambda m: None)
+    board = lb.run_suite(tiny_suite, ["passive"], str(tmp_path), workers=1, log=lambda m: None)
+    assert [r["policy"] for r in board["conditions"]["flat-S1"]] == ["pd", "passive"]
+    assert "`pd`" in (tmp_path / "leaderboard.md").read_text()
+    # a run file whose policy cannot be loaded here (a deleted agent) is left out, and said so
+    gone = json.loads((tmp_path / "runs" / "tiny" / "pd__flat-S1.json").read_text())
+    gone["policy"] = "sb3:deleted/model.zip"
+    (tmp_path / "runs" / "tiny" / "sb3_deleted_model.zip__flat-S1.json").write_text(json.dumps(gone))
+    logs = []
+    board = lb.run_suite(tiny_suite, ["passive"], str(tmp_path), workers=1, log=logs.append)
+    assert [r["policy"] for r in board["conditions"]["flat-S1"]] == ["pd", "passive"]
+    assert any("not in the tables: sb3:deleted/model.zip" in m for m in logs)
