@@ -40,6 +40,21 @@ def _cmd_leaderboard(args: argparse.Namespace) -> int:
     return main_cli(args.suite, policies, args.out, args.workers, args.rerun_stale, args.dry_run)
 
 
+def _cmd_compare(args: argparse.Namespace) -> int:
+    from prosthenv.compare import compare, markdown
+
+    try:
+        result = compare(args.suite, args.a, args.b, args.out or None)
+    except ValueError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    print(markdown(args.suite, args.a, args.b, result), end="")
+    if args.json:
+        with open(args.json, "w") as f:
+            json.dump({"suite": args.suite, "a": args.a, "b": args.b, "conditions": result}, f, indent=1)
+    return 0
+
+
 def _cmd_train(args: argparse.Namespace) -> int:
     import os
     import time
@@ -210,6 +225,14 @@ def main(argv: list[str] | None = None) -> int:
                    help="list the runs that would run and why (missing, suite version, agent files, or the "
                         "code that changed: modules, the policy, the versions), run nothing")
     p.set_defaults(func=_cmd_leaderboard)
+    p = sub.add_parser("compare", help="paired comparison of two policies on a suite's run files (same seeds): "
+                                       "mean difference of the RMSE and speed with 95 %% intervals, and the falls")
+    p.add_argument("a", help="policy A (as named in the leaderboard)")
+    p.add_argument("b", help="policy B")
+    p.add_argument("--suite", default="full", help="suite whose run files to read (see `prosthenv list`)")
+    p.add_argument("--out", default="", help="the leaderboard folder (default: the suite's)")
+    p.add_argument("--json", default="", help="also write the comparison to this JSON file")
+    p.set_defaults(func=_cmd_compare)
     p = sub.add_parser("train", help="train an SB3 agent (hyper-parameters: agents/hyperparams/<algo>.yml), "
                                      "save DIR/model.zip and evaluate it")
     p.add_argument("--algo", required=True, help="ppo, sac or td3")

@@ -47,7 +47,7 @@ AGENTS_PACKAGE = PACKAGES[2]
 REGISTRY_MODULE = "prosthenv.baselines"
 #: Modules that only run, tabulate, plot or render runs: they cannot change a run's numbers.
 EXCLUDED = frozenset({"prosthenv:cli.py", "prosthenv:leaderboard.py", "prosthenv:report.py", "prosthenv:render.py",
-                      "prosthenv:fingerprint.py"})
+                      "prosthenv:fingerprint.py", "prosthenv:compare.py"})
 
 
 def _strip_docstrings(tree: ast.AST) -> ast.AST:
