@@ -99,13 +99,26 @@ def actuation(env_id: str, env_kwargs: dict | None = None) -> str:
 
 
 def supports(policy: str, env_id: str, env_kwargs: dict | None = None) -> bool:
-    """Can ``policy`` run on ``env_id`` with ``env_kwargs``? (``sb3:`` agents: assumed yes everywhere —
-    they fail on a shape mismatch.)"""
+    """Can ``policy`` run on ``env_id`` with ``env_kwargs``? A trained agent (``sb3:``) runs where the env
+    it was trained on has the same actuation (its ``config.json``; agents trained elsewhere, e.g. by
+    rl-zoo3: assumed yes — they fail on a shape mismatch)."""
     if policy.startswith(SB3_PREFIX):
-        return True
+        trained = _agent_env(policy[len(SB3_PREFIX):])
+        return trained is None or actuation(*trained) == actuation(env_id, env_kwargs)
     if is_user_spec(policy):
         _load_user(policy)  # its ACTUATIONS
     return actuation(env_id, env_kwargs) in POLICY_ACTUATION.get(policy, ("knee_ankle",))
+
+
+def _agent_env(path: str) -> tuple[str, dict] | None:
+    """(env id, env kwargs) a ``prosthenv train`` agent was trained on, None if its config does not say."""
+    from prosthenv.agents import agent_files
+
+    try:
+        cfg = agent_files(path).get("config") or {}
+    except ValueError:  # no such file: make_policy says so
+        return None
+    return (cfg["env_id"], cfg.get("env_kwargs") or {}) if "env_id" in cfg else None
 
 
 def register_policy(name: str, factory: Callable[[gym.Env], Policy]) -> None:

@@ -51,14 +51,16 @@ def test_unknown_suite_is_a_clear_error(tmp_path):
 
 
 def test_policies_run_only_on_envs_they_support(monkeypatch, tmp_path):
-    """A knee–ankle controller is not run on the ankle-only transtibial id (nor pd with the SEA)."""
+    """A knee–ankle controller is not run on the ankle-only transtibial id (nor pd with the SEA), nor an agent
+    trained on the transfemoral env (its config.json says where it was trained)."""
     tt = "prosthenv/TranstibialWalk-v0"
     suite = {"version": 1, "description": "test", "episodes": 1, "seed": 0, "strides": 1,
              "conditions": {"tt": {"env_id": tt, "env_kwargs": {"subject": "S1"}},
                             "tt-sea": {"env_id": tt, "env_kwargs": {"subject": "S1", "sea": True}}}}
     monkeypatch.setitem(lb.SUITES, "tiny-tt", suite)
-    board = lb.run_suite("tiny-tt", ["adc", "pd", "rmraic"], str(tmp_path), workers=1, log=lambda m: None)
-    assert sorted(r["policy"] for r in board["conditions"]["tt"]) == ["pd", "rmraic"]
+    agent = "sb3:" + str(Path(__file__).resolve().parents[1] / "results" / "agents" / "sac_residual_pd_S1" / "model.zip")
+    board = lb.run_suite("tiny-tt", ["adc", "pd", "rmraic", agent], str(tmp_path), workers=1, log=lambda m: None)
+    assert sorted(r["policy"] for r in board["conditions"]["tt"]) == ["pd", "rmraic"]  # the agent is transfemoral
     assert [r["policy"] for r in board["conditions"]["tt-sea"]] == ["rmraic"]
 
 
