@@ -15,6 +15,8 @@ def _cmd_list(args: argparse.Namespace) -> int:
 
     print("environments:", ", ".join(prosthenv.ENV_IDS))
     print("policies:    ", ", ".join(list_policies()))
+    print("              plus trained agents, sb3:DIR/model.zip, and your own controllers, py:FILE.py:NAME "
+          "(examples/my_controller.py)")
     from prosthenv.leaderboard import SUITES
 
     print("suites:      ", ", ".join(f"{k} (v{v['version']}: {v['description']})" for k, v in SUITES.items()))
