@@ -74,3 +74,14 @@ def test_rmraic_refuses_the_transfemoral_env(make_env):
         make_policy("rmraic", make_env())
     with pytest.raises(ValueError, match="SEA motor torque"):
         make_policy("pd", gym.make(TT, sea=True))
+
+
+def test_pushoff_walks_the_sine_profile_where_pd_falls():
+    """The phase-gated push-off law (stop 27) walks Heidarzadeh's 0.04 sin(2x) profile on a seed where
+    ``pd`` — whose ankle does net negative work — falls within 5 strides (the suite's run: seed 3)."""
+    kwargs = {"subject": "S1", "terrain": "heidarzadeh"}
+    assert evaluate("pd", TT, kwargs, episodes=1, strides=8, seed=3)["summary"]["fall_rate"] == 1.0
+    s = evaluate("pushoff", TT, kwargs, episodes=1, strides=8, seed=3)["summary"]
+    assert s["fall_rate"] == 0.0 and s["strides_mean"] == 8
+    with pytest.raises(ValueError, match="transtibial ankle alone"):
+        make_policy("pushoff", gym.make(TT, sea=True))
