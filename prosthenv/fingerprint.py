@@ -325,7 +325,11 @@ def _outside_modules(policy: str) -> list[tuple[str, str]]:
     """(name, source file) of the modules outside :data:`PACKAGES` that define a policy: a ``py:`` controller's
     module (:mod:`prosthenv.baselines.user`) or one that called :func:`prosthenv.baselines.register_policy`.
     Installed libraries (numpy, gymnasium, …) are versioned, not hashed; what those modules import from
-    outside ``prosthenv`` is not followed."""
+    outside ``prosthenv`` is not followed. None for a trained agent (``sb3:``): its code is the packages'."""
+    from prosthenv.baselines import SB3_PREFIX
+
+    if policy.startswith(SB3_PREFIX):
+        return []
     out = []
     for name in sorted(_defining_modules(policy)):
         top = name.split(".")[0]
@@ -340,10 +344,6 @@ def _outside_modules(policy: str) -> list[tuple[str, str]]:
 def outside_sources(policy: str) -> list[str]:
     """Digests of the source files of :func:`_outside_modules` (none for a trained agent): code that no
     whole-package fingerprint (:func:`code_fingerprint` of None) covers."""
-    from prosthenv.baselines import SB3_PREFIX
-
-    if policy.startswith(SB3_PREFIX):
-        return []
     return [f"{name}:{_file_digest(path)}" for name, path in _outside_modules(policy)]
 
 
@@ -385,14 +385,11 @@ def policy_code_digest(policy: str) -> str:
 def code_parts(policy: str, env_id: str) -> dict[str, str]:
     """What :func:`code_fingerprint` of ``policy`` on ``env_id`` is made of, part by part: the digest of each
     environment module and data file it hashes (``prosthenv:path``), of each of the policy's modules
-    (``prosthenv.baselines:path``), of the policy part as a whole (``policy``: its modules, factory, values
+    (``prosthenv.baselines:path``), of a user's controller file (``user:<module>``), of the policy part as a whole (``policy``: its modules, factory, values
     and env kwargs) and of the versions (``versions``). A run file keeps them, so when its fingerprint
     no longer matches, the parts that differ say what changed (``prosthenv leaderboard --dry-run``)."""
     parts = {k: _file_digest(p) for k, p in _env_files(env_id, policy) + _policy_files(policy)}
-    from prosthenv.baselines import SB3_PREFIX
-
-    if not policy.startswith(SB3_PREFIX):  # a user's controller file, named by its module
-        parts.update({f"user:{name}": _file_digest(path) for name, path in _outside_modules(policy)})
+    parts.update({f"user:{name}": _file_digest(path) for name, path in _outside_modules(policy)})
     parts["policy"] = policy_code_digest(policy)
     parts["versions"] = hashlib.sha256(_versions_text().encode()).hexdigest()
     return {k: v[:16] for k, v in parts.items()}  # a diagnosis, not the proof: 64 bits each are plenty
