@@ -37,10 +37,9 @@ FILE_MODULE_PACKAGE = "prosthenv_user_policies"
 
 @dataclass(frozen=True)
 class UserPolicy:
-    """A loaded ``py:`` policy: its factory, where it came from, and what it declares it needs."""
+    """A loaded ``py:`` policy: its factory and what it declares it needs."""
 
     factory: Callable[..., Any]
-    module: str
     env_kwargs: dict
     actuations: tuple[str, ...] | None
 
@@ -105,4 +104,4 @@ def load_user_policy(name: str, allowed_actuations: tuple[str, ...]) -> UserPoli
         bad = [a for a in actuations if a not in allowed_actuations]
         if bad or not actuations:
             raise ValueError(f"policy {name!r}: ACTUATIONS {actuations!r}: allowed {allowed_actuations}")
-    return UserPolicy(factory, module.__name__, dict(env_kwargs), actuations)
+    return UserPolicy(factory, dict(env_kwargs), actuations)

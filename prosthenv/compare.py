@@ -62,8 +62,8 @@ def compare_runs(a: dict, b: dict) -> dict:
     walked = [s for s in seeds if not ea[s]["fell"] and not eb[s]["fell"]]
     metrics = {}
     for name, path in METRICS.items():
-        diffs = [_value(ea[s], path) - _value(eb[s], path) for s in walked
-                 if _value(ea[s], path) is not None and _value(eb[s], path) is not None]
+        pairs = [(_value(ea[s], path), _value(eb[s], path)) for s in walked]
+        diffs = [x - y for x, y in pairs if x is not None and y is not None]
         metrics[name] = {"n": len(diffs), "mean_diff": sum(diffs) / len(diffs) if diffs else None,
                          "ci95": t_interval(diffs, lower=None) if diffs else None,
                          "a_lower": sum(d < 0 for d in diffs)}
