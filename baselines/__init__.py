@@ -22,7 +22,7 @@ from prosthenv.baselines.impedance import OSL_PUBLISHED, TUNED, ImpedanceFSMConf
 from prosthenv.baselines.passive import PassivePolicy
 from prosthenv.baselines.pd import PD_MODE, PDConfig, PDPolicy
 from prosthenv.baselines.pushoff import PushOffConfig, PushOffPolicy
-from prosthenv.baselines.rmraic import RMRAIC_H19, RMRAICConfig, RMRAICPolicy
+from prosthenv.baselines.rmraic import RMRAIC_H19, RMRAIC_PUSHOFF, RMRAICConfig, RMRAICPolicy
 from prosthenv.baselines.user import PY_PREFIX, SPEC_FORMS, is_user_spec, load_user_policy
 from prosthenv.baselines.variable_impedance import VI_TUNED, VariableImpedancePolicy
 
@@ -59,6 +59,7 @@ _REGISTRY["vi"] = VariableImpedancePolicy  # A19's published eq. 40 numbers
 _REGISTRY["vi-tuned"] = lambda env: VariableImpedancePolicy(env, VI_TUNED)  # re-tuned on training seeds
 _REGISTRY["rmraic"] = RMRAICPolicy  # Heidarzadeh et al. 2019 (re-tuned); needs prosthenv/TranstibialWalk-v0
 _REGISTRY["rmraic-h19"] = lambda env: RMRAICPolicy(env, RMRAIC_H19)  # the published numbers
+_REGISTRY["rmraic-pushoff"] = lambda env: RMRAICPolicy(env, RMRAIC_PUSHOFF)  # ours: stance model = pushoff's springs
 _REGISTRY["pushoff"] = PushOffPolicy  # ours: phase-gated push-off springs for the transtibial ankle
 
 
@@ -74,7 +75,7 @@ transtibial series-elastic actuator's motor torque (``sea=True``)."""
 #: The actuations a policy can command; unlisted policies command the transfemoral knee + ankle.
 POLICY_ACTUATION: dict[str, tuple[str, ...]] = {
     "passive": ACTUATIONS, "pd": ("knee_ankle", "ankle"),
-    "rmraic": ("ankle", "sea_motor"), "rmraic-h19": ("ankle", "sea_motor"), "pushoff": ("ankle",),
+    "rmraic": ("ankle", "sea_motor"), "rmraic-h19": ("ankle", "sea_motor"), "rmraic-pushoff": ("ankle", "sea_motor"), "pushoff": ("ankle",),
 }
 
 

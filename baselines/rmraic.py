@@ -39,6 +39,18 @@ first stride. ``rmraic`` (the defaults of :class:`RMRAICConfig`) changes, each m
   the reference under the stance moment (ankle RMSE 0.27 rad, falls by stride 5–10);
 * k₁, k₂ (H19 gives none) as in :class:`RMRAICConfig`; the torque is clipped to the device limit; G_e = 0.
 
+``rmraic-pushoff`` (:data:`RMRAIC_PUSHOFF`, ours) is ``rmraic`` with a different reference impedance model
+in stance: eq. 11 about ``pushoff``'s two springs (:mod:`prosthenv.baselines.pushoff`) instead of the
+reference trajectory,
+
+    stance:  I_s φ̈_m + B φ̇_m + K(s) (φ_m − θ(s)) = τ_ext,   (K, θ) = (K_1, θ_1) for s < s_po, else (K_2, θ_2)
+
+with ``pushoff``'s K_1, θ_1, K_2, θ_2, s_po and damping B, and I_s = ``pushoff_inertia`` = 0.2 kg·m² (the
+model must follow the switch at s_po within the push-off: I_s = 2 left the walker stalling, 8 / 8 sine
+falls on training seeds 100–107; 0.1 and 0.2 walked 8 / 8); swing keeps eq. 11 about the reference. The
+tracking law (eqs. 16–23) is unchanged: the ankle is made to behave like the push-off springs by model-
+reference adaptive control, so H19's tracking claim is measured against that model.
+
 With the SEA (``sea=True``) the law's ankle torque is the spring-moment command of an inner motor loop
 (:class:`SEAInnerLoop`): ``θ_L* = φ + atan(τ*/(K_s r²))`` (eq. 7 inverted), ``T_m = (τ* + k_p(θ_L* − θ_L)
 + k_d(φ̇ − θ̇_L)) / (η N)`` — the motor position loop drives the spring deflection.
@@ -58,6 +70,7 @@ import numpy as np
 
 from prosthenv.baselines.adaptive import SlotineLiRegressor, true_parameters
 from prosthenv.baselines.desired import DesiredJoints
+from prosthenv.baselines.pushoff import PUSHOFF, PushOffConfig
 from prosthenv.envs.observation import index
 from prosthenv.model.pinocchio_model import transtibial_prosthesis_model
 from prosthenv.reference import GaitReference
@@ -88,18 +101,30 @@ class RMRAICConfig:
     sea_kd: float = 20.0  # ours: spring deflection-rate damping [N·m·s/rad] (ζ ≈ 0.5–0.7 of the spring–motor
     # mode; S1 seeds 0–1 × 8 strides: 10 fell within 1–4 strides, 20 walked both, 30 fell at stride 1)
     log_every: int = 10
+    pushoff: PushOffConfig | None = None  # ours: stance reference model = ``pushoff``'s springs and damping
+    pushoff_inertia: float = 0.2  # ours: I_d of that stance model [kg·m²]
 
     def __post_init__(self) -> None:
         for k in ("inertia", "damping", "stiffness", "lam", "gamma", "boundary", "k2"):
             if getattr(self, k) <= 0:
                 raise ValueError(f"RMRAIC {k} must be > 0, got {getattr(self, k)}")
-        if self.stiffness / self.inertia < self.lam**2:
-            raise ValueError("RMRAIC needs K_d/I_d >= λ'² (complex or double poles −λ' ± iλ''', eqs. 12–14)")
+        models = [(self.stiffness, self.inertia)]
+        if self.pushoff is not None:
+            if self.pushoff_inertia <= 0:
+                raise ValueError(f"RMRAIC pushoff_inertia must be > 0, got {self.pushoff_inertia}")
+            models += [(self.pushoff.k_stance, self.pushoff_inertia), (self.pushoff.k_pushoff, self.pushoff_inertia)]
+        for k, i in models:
+            if k / i < self.lam**2:
+                raise ValueError(f"RMRAIC needs K_d/I_d >= λ'² (complex or double poles −λ' ± iλ''', eqs. 12–14); "
+                                 f"got K_d {k}, I_d {i}, λ' {self.lam}")
 
 
 #: H19's published numbers (Sec. 4.1–4.2) with our k₁, k₂ and none of our other changes.
 RMRAIC_H19 = RMRAICConfig(inertia=20.0, damping=120.0, stiffness=196.2, lam=3.0, gamma=50.0, k1=10.0, k2=1.0,
                           gamma_max=math.inf, ground_feedforward=False, adapt_in_stance=True)
+
+#: ``rmraic`` whose stance reference model is ``pushoff``'s two springs (ours; results/STATUS.md "Stop 28").
+RMRAIC_PUSHOFF = RMRAICConfig(pushoff=PUSHOFF)
 
 
 class SEAInnerLoop:
@@ -133,11 +158,10 @@ class RMRAICPolicy:
         self.regressor = SlotineLiRegressor(self.model, (ANKLE_JOINT,))
         self.theta_true = true_parameters(self.model, (ANKLE_JOINT,))
         self.theta0 = (1.0 + c.param_error) * self.theta_true
-        self.lam3_sq = c.stiffness / c.inertia - c.lam**2
         self.dt = float(u.dt)
         mode = u.obs_mode
         self._i = {n: index(n, mode) for n in ("ankle_angle", "ankle_velocity", "imu_pitch", "imu_pitch_rate",
-                                                "insole_my", "domain")}
+                                                "insole_my", "domain", "phase")}
         self.desired = DesiredJoints(GaitReference(u.controller_body_model), self.dt, mode)
         self.sea = SEAInnerLoop(env, c, mode) if getattr(u, "sea_enabled", False) else None
         self.u_max = float(env.action_space.high[0])
@@ -153,21 +177,32 @@ class RMRAICPolicy:
         self._k = 0
         self.param_log: list[tuple[float, np.ndarray, float]] = []
 
+    def _target(self, o: np.ndarray) -> tuple[float, float, float, float, float, float]:
+        """The reference model of eq. 11, ``(φ_d, φ̇_d, φ̈_d, I_d, C_d, K_d)``: the reference at the device's phase
+        with the configured impedance, or, with ``config.pushoff`` and in stance, ``pushoff``'s spring of the
+        phase (a fixed equilibrium θ, stiffness K, its damping) with inertia ``config.pushoff_inertia``."""
+        c, p = self.config, self.config.pushoff
+        qd, vd, ad = self.desired(o)
+        if p is None or o[self._i["domain"]] <= 0.5:
+            return qd[1], vd[1], ad[1], c.inertia, c.damping, c.stiffness
+        if o[self._i["phase"]] < p.phase_switch:
+            return p.theta_stance, 0.0, 0.0, c.pushoff_inertia, p.damping, p.k_stance
+        return p.theta_pushoff, 0.0, 0.0, c.pushoff_inertia, p.damping, p.k_pushoff
+
     def predict(self, observation: np.ndarray, state: Any = None, episode_start: Any = None,
                 deterministic: bool = True) -> tuple[np.ndarray, Any]:
         c, i = self.config, self._i
         o = np.asarray(observation, dtype=np.float64)
         phi, phi_dot = o[i["ankle_angle"]], o[i["ankle_velocity"]]
         tau_ext = o[i["insole_my"]]
-        qd, vd, ad = self.desired(o)
-        phi_d, phi_d_dot, phi_d_dd = qd[1], vd[1], ad[1]
+        phi_d, phi_d_dot, phi_d_dd, i_d, c_d, k_d = self._target(o)
         if self.phi_m is None:  # the reference model starts where the ankle is
             self.phi_m, self.phi_m_dot = float(phi), float(phi_d_dot)
         em, em_dot = phi - self.phi_m, phi_dot - self.phi_m_dot
         s = em_dot + c.lam * em  # eq. 19
         v4 = self.phi_m_dot - c.lam * em
-        v1_4 = phi_d_dd - (c.damping * (phi_dot - phi_d_dot) + c.stiffness * (phi - phi_d) - tau_ext) / c.inertia \
-            + self.lam3_sq * em  # eq. 18 (λ''' as in the text; (A7)/(A14) print λ'')
+        v1_4 = phi_d_dd - (c_d * (phi_dot - phi_d_dot) + k_d * (phi - phi_d) - tau_ext) / i_d \
+            + (k_d / i_d - c.lam**2) * em  # eq. 18 (λ''' as in the text; (A7)/(A14) print λ'')
         q = np.array([0.0, 0.0, o[i["imu_pitch"]], phi])
         qdot = np.array([0.0, 0.0, o[i["imu_pitch_rate"]], phi_dot])
         v = qdot.copy()
@@ -183,8 +218,7 @@ class RMRAICPolicy:
             self.theta_hat = self.theta_hat - self.dt * c.gamma * Y * s
             if abs(s) > c.boundary:
                 self.gamma_hat = min(self.gamma_hat + self.dt * abs(s), c.gamma_max)
-        phi_m_dd = phi_d_dd + (tau_ext - c.damping * (self.phi_m_dot - phi_d_dot)
-                               - c.stiffness * (self.phi_m - phi_d)) / c.inertia
+        phi_m_dd = phi_d_dd + (tau_ext - c_d * (self.phi_m_dot - phi_d_dot) - k_d * (self.phi_m - phi_d)) / i_d
         self.phi_m_dot += self.dt * phi_m_dd
         self.phi_m += self.dt * self.phi_m_dot
         if self._k % c.log_every == 0:

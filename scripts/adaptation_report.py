@@ -1,11 +1,13 @@
 """Adaptive controllers: tracking per stride and parameter-estimate convergence plots.
 
-1. ``rmraic`` on ``prosthenv/TranstibialWalk-v0`` (S1, seeds 0–4, ``--strides`` strides) on flat ground
-   and on Heidarzadeh et al.'s ``0.04 sin(2x)`` profile, with and without the SEA: per stride the
-   maximum and RMS of H19's tracking error φ − φ_m (the impedance model) and the RMSE against the
-   reference φ_d; the acceptance number is the maximum |φ − φ_m| over all strides after the first.
-2. Estimates θ̂ / θ (rmraic) and p̂ / p (adc, rsac, aic on TransfemoralWalk-v0, S1 seed 0) over time,
-   as PNGs.
+1. ``rmraic`` and its variants (``--policies``, default ``rmraic,rmraic-pushoff``) on
+   ``prosthenv/TranstibialWalk-v0`` (S1, seeds 0–4, ``--strides`` strides) on flat ground and on
+   Heidarzadeh et al.'s ``0.04 sin(2x)`` profile, with and without the SEA: per stride the maximum and RMS
+   of H19's tracking error φ − φ_m (the impedance model) and the RMSE against the reference φ_d; the
+   acceptance number is the maximum |φ − φ_m| over all strides after the first (the table also gives the
+   share of those control steps with |φ − φ_m| > 0.02 rad).
+2. Estimates θ̂ / θ (each rmraic policy, ``<policy>_parameters.png``) and p̂ / p (adc, rsac, aic on
+   TransfemoralWalk-v0, S1 seed 0) over time, as PNGs.
 
     python scripts/adaptation_report.py --out results/adaptation --strides 20
 """
@@ -29,9 +31,9 @@ def _rmraic(task: tuple) -> dict:
     import prosthenv  # noqa: F401
     from prosthenv.baselines import make_policy
 
-    terrain, sea, seed, strides = task
+    policy, terrain, sea, seed, strides = task
     env = gym.make("prosthenv/TranstibialWalk-v0", subject="S1", terrain=terrain, sea=sea, max_strides=strides)
-    pol = make_policy("rmraic", env)
+    pol = make_policy(policy, env)
     obs, _ = env.reset(seed=seed)
     pol.reset()
     em, ed, st = [], [], []
@@ -49,9 +51,10 @@ def _rmraic(task: tuple) -> dict:
             "rmse_reference": float(np.sqrt(np.mean(ed[st == k] ** 2)))} for k in np.unique(st)]
     later = st >= 1
     env.close()
-    return {"terrain": terrain, "sea": sea, "seed": seed, "fell": bool(term), "strides": int(info["strides"]),
+    return {"policy": policy, "terrain": terrain, "sea": sea, "seed": seed, "fell": bool(term), "strides": int(info["strides"]),
             "max_impedance_error_after_first": float(em[later].max()) if later.any() else None,
             "rms_impedance_error_after_first": float(np.sqrt(np.mean(em[later] ** 2))) if later.any() else None,
+            "steps_after_first": int(later.sum()), "steps_over_0_02_after_first": int((em[later] > 0.02).sum()),
             "rmse_reference_after_first": float(np.sqrt(np.mean(ed[later] ** 2))) if later.any() else None,
             "per_stride": per, "p_true": list(pol.theta_true), "names": param_names(("foot",), ("ankle",)),
             "param_log": [(t, list(p), g) for t, p, g in pol.param_log] if seed == 0 else None}
@@ -115,16 +118,16 @@ def _plot(rm: dict, az: list[dict], out: str) -> list[str]:
     import matplotlib.pyplot as plt
 
     paths = []
-    fig, axes = plt.subplots(1, 2, figsize=(12, 4))
-    for ax, key in zip(axes, ("flat|False", "flat|True")):
-        run = rm.get(key)
-        if not run:
-            continue
-        t = [x[0] for x in run["param_log"]]
-        _panel(ax, t, [x[1] for x in run["param_log"]], run["p_true"], run["names"],
-               f"rmraic, flat, SEA {'on' if key.endswith('True') else 'off'} (S1 seed 0); "
-               f"final γ̂ = {run['param_log'][-1][2]:.2f} N·m")
-    paths.append(_save(fig, os.path.join(out, "rmraic_parameters.png")))
+    for policy in dict.fromkeys(k.split("|")[0] for k in rm):
+        fig, axes = plt.subplots(1, 2, figsize=(12, 4))
+        for ax, sea in zip(axes, (False, True)):
+            run = rm.get(f"{policy}|flat|{sea}")
+            if not run:
+                continue
+            t = [x[0] for x in run["param_log"]]
+            _panel(ax, t, [x[1] for x in run["param_log"]], run["p_true"], run["names"],
+                   f"{policy}, flat, SEA {'on' if sea else 'off'} (S1 seed 0); final γ̂ = {run['param_log'][-1][2]:.2f} N·m")
+        paths.append(_save(fig, os.path.join(out, f"{policy}_parameters.png")))
     fig, axes = plt.subplots(1, len(az), figsize=(4.6 * len(az), 4), squeeze=False)
     for ax, d in zip(axes[0], az):
         _panel(ax, [x[0] for x in d["log"]], [x[1] for x in d["log"]], d["p_true"], d["names"],
@@ -139,29 +142,33 @@ def main() -> None:
     ap.add_argument("--strides", type=int, default=20)
     ap.add_argument("--seeds", type=int, default=5)
     ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--policies", default="rmraic,rmraic-pushoff", help="comma-separated rmraic policies")
     a = ap.parse_args()
+    policies = [p for p in a.policies.split(",") if p]
     os.makedirs(a.out, exist_ok=True)
     t0 = time.perf_counter()
-    tasks = [(t, s, seed, a.strides) for t, s in CONDITIONS for seed in range(a.seeds)]
+    tasks = [(p, t, s, seed, a.strides) for p in policies for t, s in CONDITIONS for seed in range(a.seeds)]
     with Pool(a.workers) as pool:
         runs = pool.map(_rmraic, tasks, chunksize=1)
         az = pool.map(_azimi, [(law, 40) for law in ("adc", "rsac", "aic")], chunksize=1)
     rows, logs = [], {}
-    lines = ["| terrain | SEA | falls | max \\|φ − φ_m\\| after stride 1 (rad, worst seed) | RMS φ − φ_m after stride 1 | "
-             "RMSE vs reference after stride 1 |", "|---|---|---|---|---|---|"]
-    for terrain, sea in CONDITIONS:
-        rs = [r for r in runs if r["terrain"] == terrain and r["sea"] == sea]
+    lines = ["| policy | terrain | SEA | falls | max \\|φ − φ_m\\| after stride 1 (rad, worst seed) | RMS φ − φ_m after "
+             "stride 1 | steps with \\|φ − φ_m\\| > 0.02 | RMSE vs reference after stride 1 |", "|---|---|---|---|---|---|---|---|"]
+    for policy, (terrain, sea) in ((p, c) for p in policies for c in CONDITIONS):
+        rs = [r for r in runs if r["policy"] == policy and r["terrain"] == terrain and r["sea"] == sea]
         vals = lambda k: [r[k] for r in rs if r[k] is not None]  # noqa: E731
-        row = {"terrain": terrain, "sea": sea, "fall_rate": float(np.mean([r["fell"] for r in rs])),
+        row = {"policy": policy, "terrain": terrain, "sea": sea, "fall_rate": float(np.mean([r["fell"] for r in rs])),
+               "share_over_0_02": sum(r["steps_over_0_02_after_first"] for r in rs) / max(1, sum(r["steps_after_first"] for r in rs)),
                "max_impedance_error": max(vals("max_impedance_error_after_first"), default=None),
                "rms_impedance_error": float(np.sqrt(np.mean(np.square(vals("rms_impedance_error_after_first"))))),
                "rmse_reference": float(np.sqrt(np.mean(np.square(vals("rmse_reference_after_first")))))}
         rows.append(row)
-        logs[f"{terrain}|{sea}"] = next(r for r in rs if r["seed"] == 0)
-        lines.append(f"| {terrain} | {'on' if sea else 'off'} | {row['fall_rate']:.2f} | {row['max_impedance_error']:.4f} "
-                     f"| {row['rms_impedance_error']:.4f} | {row['rmse_reference']:.4f} |")
+        logs[f"{policy}|{terrain}|{sea}"] = next(r for r in rs if r["seed"] == 0)
+        lines.append(f"| {policy} | {terrain} | {'on' if sea else 'off'} | {row['fall_rate']:.2f} | {row['max_impedance_error']:.4f} "
+                     f"| {row['rms_impedance_error']:.4f} | {row['share_over_0_02']:.3f} | {row['rmse_reference']:.4f} |")
     plots = _plot(logs, az, a.out)
-    doc = {"command": f"python scripts/adaptation_report.py --out {a.out} --strides {a.strides} --seeds {a.seeds}",
+    doc = {"command": f"python scripts/adaptation_report.py --out {a.out} --strides {a.strides} --seeds {a.seeds} "
+                      f"--policies {','.join(policies)}",
            "wall_s": time.perf_counter() - t0, "rmraic": rows,
            "runs": [{k: v for k, v in r.items() if k not in ("param_log", "names")} for r in runs],
            "azimi": [{k: v for k, v in d.items() if k != "log"} for d in az], "plots": plots}

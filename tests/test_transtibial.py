@@ -85,3 +85,38 @@ def test_pushoff_walks_the_sine_profile_where_pd_falls():
     assert s["fall_rate"] == 0.0 and s["strides_mean"] == 8
     with pytest.raises(ValueError, match="transtibial ankle alone"):
         make_policy("pushoff", gym.make(TT, sea=True))
+
+
+def _impedance_errors(policy: str, seed: int, strides: int, **env_kwargs) -> tuple[bool, np.ndarray]:
+    """(fell, |φ − φ_m| per control step after the first stride) of an rmraic policy."""
+    env = gym.make(TT, subject="S1", max_strides=strides, **env_kwargs)
+    pol = make_policy(policy, env)
+    obs, _ = env.reset(seed=seed)
+    pol.reset()
+    errors, term, trunc = [], False, False
+    while not (term or trunc):
+        obs, _, term, trunc, info = env.step(pol.predict(obs)[0])
+        if info["strides"] >= 1:
+            errors.append(abs(pol.last_diagnostics["impedance_error"]))
+    env.close()
+    return term, np.asarray(errors)
+
+
+def test_rmraic_with_a_push_off_model_walks_the_sine_profile_and_tracks_its_model():
+    """``rmraic-pushoff`` (stop 28): H19's law tracking a reference impedance model whose stance part is
+    ``pushoff``'s springs. On the sine profile it walks a seed on which ``rmraic`` falls, and the ankle
+    follows its impedance model to H19's 0.02 rad in RMS after the first stride."""
+    fell, _ = _impedance_errors("rmraic", 0, 8, terrain="heidarzadeh")
+    assert fell
+    fell, err = _impedance_errors("rmraic-pushoff", 0, 8, terrain="heidarzadeh")
+    assert not fell and np.sqrt(np.mean(err**2)) < 0.02 and err.max() < 0.05
+
+
+def test_rmraic_config_rejects_a_reference_model_with_too_little_stiffness():
+    from prosthenv.baselines import RMRAICConfig
+    from prosthenv.baselines.pushoff import PushOffConfig
+
+    with pytest.raises(ValueError, match="K_d/I_d"):
+        RMRAICConfig(pushoff=PushOffConfig(k_pushoff=10.0))
+    with pytest.raises(ValueError, match="pushoff_inertia"):
+        RMRAICConfig(pushoff=PushOffConfig(), pushoff_inertia=0.0)
