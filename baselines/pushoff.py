@@ -13,6 +13,16 @@ shank rotates over the foot and returns it as push-off:
 with φ the ankle angle (+ dorsiflexion). Its numbers (:data:`PUSHOFF`) were chosen by a random search,
 then a ±20 % refinement around the best two, on training seeds 100–107 × 15 strides of the sine profile
 (S1; 0 / 8 falls, the next best 2 / 8; ``pd`` 8 / 8) — they are not from a paper.
+
+``pushoff-mode`` (:data:`PUSHOFF_MODE`, stop 28): while the prosthesis's step is on a ramp up (the terrain
+mode and ground angle α that an intent-recognition front end reports, ``obs_mode="intent"``, as for
+``pd-mode``) the first stance spring's equilibrium follows the ground, θ_1 + α, and the push-off spring is
+stronger, ``K_2↑ (θ_2↑ − φ)``; elsewhere it is ``pushoff``. On a +3° ramp (S1, training seeds 100–111 × 15
+strides; falls out of 12): ``pushoff`` 11 (seeds 100–103 and 104–111); the stronger push-off alone
+(K_2↑ = 400 N·m/rad about θ_2↑ = −0.4 rad) 6; with θ_1 + α as well 2 (θ_1 + 0.05: 1; θ_1 + 0.1: 5; θ_1 + α with
+``pushoff``'s push-off: 4; K_2↑ 500 about −0.45: 6 alone, 11 with θ_1 + 0.05). The stronger push-off on level
+ground over-drives the walker (1.35 m/s; sine 7 / 8 falls, flat 2 / 8, training seeds 100–107), hence the
+mode switch.
 """
 
 from __future__ import annotations
@@ -24,7 +34,8 @@ import gymnasium as gym
 import numpy as np
 
 from prosthenv.baselines.pd import PDPolicy
-from prosthenv.envs.observation import index
+from prosthenv.adaptation import TerrainContext
+from prosthenv.envs.observation import INTENT_FIELDS, index
 
 
 @dataclass(frozen=True)
@@ -37,9 +48,13 @@ class PushOffConfig:
     k_pushoff: float = 237.671
     theta_pushoff: float = -0.297
     damping: float = 15.237
+    mode_aware: bool = False  # pushoff-mode: K_2↑, θ_2↑ on ramps up (needs obs_mode="intent")
+    k_pushoff_up: float = 400.0
+    theta_pushoff_up: float = -0.4
 
 
 PUSHOFF = PushOffConfig()
+PUSHOFF_MODE = PushOffConfig(mode_aware=True)
 
 
 class PushOffPolicy:
@@ -54,6 +69,11 @@ class PushOffPolicy:
         self._swing = PDPolicy(env)
         mode = getattr(env.unwrapped, "obs_mode", "prosthesis")
         self._i = {n: index(n, mode) for n in ("phase", "domain", "ankle_angle", "ankle_velocity")}
+        if config.mode_aware:
+            if mode != "intent":
+                raise ValueError(f"pushoff-mode needs the terrain mode in the observation: make the env with "
+                                 f"obs_mode='intent' (got {mode!r})")
+            self._i_intent = [index(n, mode) for n in INTENT_FIELDS]
         self._low, self._high = env.action_space.low, env.action_space.high
 
     def reset(self) -> None:
@@ -64,6 +84,15 @@ class PushOffPolicy:
         o, i, c = np.asarray(observation, dtype=np.float64), self._i, self.config
         if o[i["domain"]] <= 0.5:
             return self._swing.predict(observation, state)
-        k, theta = (c.k_stance, c.theta_stance) if o[i["phase"]] < c.phase_switch else (c.k_pushoff, c.theta_pushoff)
+        uphill, alpha = False, 0.0
+        if c.mode_aware:
+            ctx = TerrainContext.from_intent(o[self._i_intent])
+            uphill, alpha = ctx.steps[1][0] == "ramp_up", ctx.alpha
+        if o[i["phase"]] < c.phase_switch:
+            k, theta = c.k_stance, c.theta_stance + (alpha if uphill else 0.0)
+        elif uphill:
+            k, theta = c.k_pushoff_up, c.theta_pushoff_up
+        else:
+            k, theta = c.k_pushoff, c.theta_pushoff
         tau = k * (theta - o[i["ankle_angle"]]) - c.damping * o[i["ankle_velocity"]]
         return np.clip([tau], self._low, self._high).astype(np.float32), state
