@@ -22,7 +22,7 @@ from prosthenv.baselines.impedance import OSL_PUBLISHED, TUNED, ImpedanceFSMConf
 from prosthenv.baselines.passive import PassivePolicy
 from prosthenv.baselines.pd import PD_MODE, PDConfig, PDPolicy
 from prosthenv.baselines.pushoff import PUSHOFF_MODE, PushOffConfig, PushOffPolicy
-from prosthenv.baselines.rmraic import RMRAIC_H19, RMRAIC_PUSHOFF, RMRAICConfig, RMRAICPolicy
+from prosthenv.baselines.rmraic import RMRAIC_H19, RMRAIC_PUSHOFF, RMRAIC_PUSHOFF_MODE, RMRAICConfig, RMRAICPolicy
 from prosthenv.baselines.user import PY_PREFIX, SPEC_FORMS, is_user_spec, load_user_policy
 from prosthenv.baselines.variable_impedance import VI_TUNED, VariableImpedancePolicy
 
@@ -60,6 +60,7 @@ _REGISTRY["vi-tuned"] = lambda env: VariableImpedancePolicy(env, VI_TUNED)  # re
 _REGISTRY["rmraic"] = RMRAICPolicy  # Heidarzadeh et al. 2019 (re-tuned); needs prosthenv/TranstibialWalk-v0
 _REGISTRY["rmraic-h19"] = lambda env: RMRAICPolicy(env, RMRAIC_H19)  # the published numbers
 _REGISTRY["rmraic-pushoff"] = lambda env: RMRAICPolicy(env, RMRAIC_PUSHOFF)  # ours: stance model = pushoff's springs
+_REGISTRY["rmraic-pushoff-mode"] = lambda env: RMRAICPolicy(env, RMRAIC_PUSHOFF_MODE)  # + pushoff-mode's uphill rule
 _REGISTRY["pushoff"] = PushOffPolicy  # ours: phase-gated push-off springs for the transtibial ankle
 _REGISTRY["pushoff-mode"] = lambda env: PushOffPolicy(env, PUSHOFF_MODE)  # ours: + a stronger push-off uphill
 
@@ -67,7 +68,7 @@ _REGISTRY["pushoff-mode"] = lambda env: PushOffPolicy(env, PUSHOFF_MODE)  # ours
 #: Env kwargs a policy needs (a richer observation: privileged state, terrain intent); evaluate()
 #: adds them unless the caller set them.
 POLICY_ENV_KWARGS: dict[str, dict] = {"idclfqp-oracle": {"obs_mode": "full"}, "pd-mode": {"obs_mode": "intent"},
-                                      "pushoff-mode": {"obs_mode": "intent"}}
+                                      "pushoff-mode": {"obs_mode": "intent"}, "rmraic-pushoff-mode": {"obs_mode": "intent"}}
 
 
 TRANSTIBIAL_ENV = "prosthenv/TranstibialWalk-v0"
@@ -78,7 +79,7 @@ transtibial series-elastic actuator's motor torque (``sea=True``)."""
 POLICY_ACTUATION: dict[str, tuple[str, ...]] = {
     "passive": ACTUATIONS, "pd": ("knee_ankle", "ankle"),
     "rmraic": ("ankle", "sea_motor"), "rmraic-h19": ("ankle", "sea_motor"), "rmraic-pushoff": ("ankle", "sea_motor"), "pushoff": ("ankle",),
-    "pushoff-mode": ("ankle",),
+    "pushoff-mode": ("ankle",), "rmraic-pushoff-mode": ("ankle",),
 }
 
 

@@ -57,6 +57,33 @@ PUSHOFF = PushOffConfig()
 PUSHOFF_MODE = PushOffConfig(mode_aware=True)
 
 
+class StanceSprings:
+    """The stance spring ``(K, θ)`` at an observation: the first spring before ``phase_switch``, the
+    push-off spring after it, and with ``mode_aware`` the uphill rule of ``pushoff-mode`` (module
+    docstring). Shared by ``pushoff`` and ``rmraic-pushoff``'s reference model."""
+
+    def __init__(self, config: PushOffConfig, mode: str) -> None:
+        self.config = config
+        self._i_phase = index("phase", mode)
+        if config.mode_aware:
+            if mode != "intent":
+                raise ValueError(f"a mode-aware push-off (pushoff-mode) needs the terrain mode in the observation: "
+                                 f"make the env with obs_mode='intent' (got {mode!r})")
+            self._i_intent = [index(n, mode) for n in INTENT_FIELDS]
+
+    def __call__(self, o: np.ndarray) -> tuple[float, float]:
+        c = self.config
+        uphill, alpha = False, 0.0
+        if c.mode_aware:
+            ctx = TerrainContext.from_intent(o[self._i_intent])
+            uphill, alpha = ctx.steps[1][0] == "ramp_up", ctx.alpha
+        if o[self._i_phase] < c.phase_switch:
+            return c.k_stance, c.theta_stance + (alpha if uphill else 0.0)
+        if uphill:
+            return c.k_pushoff_up, c.theta_pushoff_up
+        return c.k_pushoff, c.theta_pushoff
+
+
 class PushOffPolicy:
     """Ankle-only (the transtibial id); stateless. Swing: :class:`~prosthenv.baselines.pd.PDPolicy`."""
 
@@ -68,12 +95,8 @@ class PushOffPolicy:
         self.config = config
         self._swing = PDPolicy(env)
         mode = getattr(env.unwrapped, "obs_mode", "prosthesis")
-        self._i = {n: index(n, mode) for n in ("phase", "domain", "ankle_angle", "ankle_velocity")}
-        if config.mode_aware:
-            if mode != "intent":
-                raise ValueError(f"pushoff-mode needs the terrain mode in the observation: make the env with "
-                                 f"obs_mode='intent' (got {mode!r})")
-            self._i_intent = [index(n, mode) for n in INTENT_FIELDS]
+        self._i = {n: index(n, mode) for n in ("domain", "ankle_angle", "ankle_velocity")}
+        self._springs = StanceSprings(config, mode)
         self._low, self._high = env.action_space.low, env.action_space.high
 
     def reset(self) -> None:
@@ -84,15 +107,6 @@ class PushOffPolicy:
         o, i, c = np.asarray(observation, dtype=np.float64), self._i, self.config
         if o[i["domain"]] <= 0.5:
             return self._swing.predict(observation, state)
-        uphill, alpha = False, 0.0
-        if c.mode_aware:
-            ctx = TerrainContext.from_intent(o[self._i_intent])
-            uphill, alpha = ctx.steps[1][0] == "ramp_up", ctx.alpha
-        if o[i["phase"]] < c.phase_switch:
-            k, theta = c.k_stance, c.theta_stance + (alpha if uphill else 0.0)
-        elif uphill:
-            k, theta = c.k_pushoff_up, c.theta_pushoff_up
-        else:
-            k, theta = c.k_pushoff, c.theta_pushoff
+        k, theta = self._springs(o)
         tau = k * (theta - o[i["ankle_angle"]]) - c.damping * o[i["ankle_velocity"]]
         return np.clip([tau], self._low, self._high).astype(np.float32), state

@@ -50,6 +50,8 @@ model must follow the switch at s_po within the push-off: I_s = 2 left the walke
 falls on training seeds 100–107; 0.1 and 0.2 walked 8 / 8); swing keeps eq. 11 about the reference. The
 tracking law (eqs. 16–23) is unchanged: the ankle is made to behave like the push-off springs by model-
 reference adaptive control, so H19's tracking claim is measured against that model.
+``rmraic-pushoff-mode`` (:data:`RMRAIC_PUSHOFF_MODE`) takes ``pushoff-mode``'s springs instead (uphill: θ_1 + α
+and a stronger push-off; ``obs_mode="intent"``, so no SEA); on level ground it equals ``rmraic-pushoff``.
 
 With the SEA (``sea=True``) the law's ankle torque is the spring-moment command of an inner motor loop
 (:class:`SEAInnerLoop`): ``θ_L* = φ + atan(τ*/(K_s r²))`` (eq. 7 inverted), ``T_m = (τ* + k_p(θ_L* − θ_L)
@@ -70,7 +72,7 @@ import numpy as np
 
 from prosthenv.baselines.adaptive import SlotineLiRegressor, true_parameters
 from prosthenv.baselines.desired import DesiredJoints
-from prosthenv.baselines.pushoff import PUSHOFF, PushOffConfig
+from prosthenv.baselines.pushoff import PUSHOFF, PUSHOFF_MODE, PushOffConfig, StanceSprings
 from prosthenv.envs.observation import index
 from prosthenv.model.pinocchio_model import transtibial_prosthesis_model
 from prosthenv.reference import GaitReference
@@ -125,6 +127,8 @@ RMRAIC_H19 = RMRAICConfig(inertia=20.0, damping=120.0, stiffness=196.2, lam=3.0,
 
 #: ``rmraic`` whose stance reference model is ``pushoff``'s two springs (ours; results/STATUS.md "Stop 28").
 RMRAIC_PUSHOFF = RMRAICConfig(pushoff=PUSHOFF)
+#: ``rmraic-pushoff`` whose stance model follows ``pushoff-mode``'s uphill rule (needs ``obs_mode="intent"``).
+RMRAIC_PUSHOFF_MODE = RMRAICConfig(pushoff=PUSHOFF_MODE)
 
 
 class SEAInnerLoop:
@@ -161,9 +165,10 @@ class RMRAICPolicy:
         self.dt = float(u.dt)
         mode = u.obs_mode
         self._i = {n: index(n, mode) for n in ("ankle_angle", "ankle_velocity", "imu_pitch", "imu_pitch_rate",
-                                                "insole_my", "domain", "phase")}
+                                                "insole_my", "domain")}
         self.desired = DesiredJoints(GaitReference(u.controller_body_model), self.dt, mode)
         self.sea = SEAInnerLoop(env, c, mode) if getattr(u, "sea_enabled", False) else None
+        self._springs = StanceSprings(c.pushoff, mode) if c.pushoff is not None else None
         self.u_max = float(env.action_space.high[0])
         self.tau_max = float(u.device.torque_peak)
         self.reset()
@@ -181,13 +186,12 @@ class RMRAICPolicy:
         """The reference model of eq. 11, ``(φ_d, φ̇_d, φ̈_d, I_d, C_d, K_d)``: the reference at the device's phase
         with the configured impedance, or, with ``config.pushoff`` and in stance, ``pushoff``'s spring of the
         phase (a fixed equilibrium θ, stiffness K, its damping) with inertia ``config.pushoff_inertia``."""
-        c, p = self.config, self.config.pushoff
+        c = self.config
         qd, vd, ad = self.desired(o)
-        if p is None or o[self._i["domain"]] <= 0.5:
+        if self._springs is None or o[self._i["domain"]] <= 0.5:
             return qd[1], vd[1], ad[1], c.inertia, c.damping, c.stiffness
-        if o[self._i["phase"]] < p.phase_switch:
-            return p.theta_stance, 0.0, 0.0, c.pushoff_inertia, p.damping, p.k_stance
-        return p.theta_pushoff, 0.0, 0.0, c.pushoff_inertia, p.damping, p.k_pushoff
+        k, theta = self._springs(o)
+        return theta, 0.0, 0.0, c.pushoff_inertia, c.pushoff.damping, k
 
     def predict(self, observation: np.ndarray, state: Any = None, episode_start: Any = None,
                 deterministic: bool = True) -> tuple[np.ndarray, Any]:

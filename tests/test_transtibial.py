@@ -122,12 +122,14 @@ def test_rmraic_config_rejects_a_reference_model_with_too_little_stiffness():
         RMRAICConfig(pushoff=PushOffConfig(), pushoff_inertia=0.0)
 
 
-def test_pushoff_mode_walks_up_a_ramp_where_pushoff_falls():
-    """``pushoff-mode`` (stop 28): on a ramp up its first stance spring follows the ground angle and its
-    push-off is stronger; on +3° it walks a training seed on which ``pushoff`` falls within 5 strides."""
+@pytest.mark.parametrize("policy", ["pushoff-mode", "rmraic-pushoff-mode"])
+def test_mode_aware_push_off_walks_up_a_ramp_where_pushoff_falls(policy):
+    """``pushoff-mode`` and ``rmraic-pushoff-mode`` (stop 28): on a ramp up the first stance spring follows
+    the ground angle and the push-off is stronger; on +3° both walk a training seed on which ``pushoff``
+    falls within 5 strides."""
     kwargs = {"subject": "S1", "terrain": {"type": "slope", "angle_deg": 3}}
     assert evaluate("pushoff", TT, kwargs, episodes=1, strides=6, seed=102)["summary"]["fall_rate"] == 1.0
-    s = evaluate("pushoff-mode", TT, kwargs, episodes=1, strides=6, seed=102)["summary"]
+    s = evaluate(policy, TT, kwargs, episodes=1, strides=6, seed=102)["summary"]
     assert s["fall_rate"] == 0.0 and s["strides_mean"] == 6
-    with pytest.raises(ValueError, match="obs_mode='intent'"):
-        make_policy("pushoff-mode", gym.make(TT))
+    with pytest.raises(ValueError, match="obs_mode=.intent."):
+        make_policy(policy, gym.make(TT))
