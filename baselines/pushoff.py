@@ -52,6 +52,11 @@ class PushOffConfig:
     k_pushoff_up: float = 400.0
     theta_pushoff_up: float = -0.4
 
+    @property
+    def stiffnesses(self) -> tuple[float, ...]:
+        """Every stance stiffness :class:`StanceSprings` can return with this configuration."""
+        return (self.k_stance, self.k_pushoff) + ((self.k_pushoff_up,) if self.mode_aware else ())
+
 
 PUSHOFF = PushOffConfig()
 PUSHOFF_MODE = PushOffConfig(mode_aware=True)

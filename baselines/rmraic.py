@@ -114,7 +114,7 @@ class RMRAICConfig:
         if self.pushoff is not None:
             if self.pushoff_inertia <= 0:
                 raise ValueError(f"RMRAIC pushoff_inertia must be > 0, got {self.pushoff_inertia}")
-            models += [(self.pushoff.k_stance, self.pushoff_inertia), (self.pushoff.k_pushoff, self.pushoff_inertia)]
+            models += [(k, self.pushoff_inertia) for k in self.pushoff.stiffnesses]
         for k, i in models:
             if k / i < self.lam**2:
                 raise ValueError(f"RMRAIC needs K_d/I_d >= λ'² (complex or double poles −λ' ± iλ''', eqs. 12–14); "
