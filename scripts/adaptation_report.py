@@ -111,17 +111,17 @@ def _save(fig, path: str) -> str:
     return path
 
 
-def _plot(rm: dict, az: list[dict], out: str) -> list[str]:
+def _plot(rm: dict, policies: list[str], az: list[dict], out: str) -> list[str]:
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     paths = []
-    for policy in dict.fromkeys(k.split("|")[0] for k in rm):
+    for policy in policies:
         fig, axes = plt.subplots(1, 2, figsize=(12, 4))
         for ax, sea in zip(axes, (False, True)):
-            run = rm.get(f"{policy}|flat|{sea}")
+            run = rm.get((policy, "flat", sea))
             if not run:
                 continue
             t = [x[0] for x in run["param_log"]]
@@ -163,10 +163,10 @@ def main() -> None:
                "rms_impedance_error": float(np.sqrt(np.mean(np.square(vals("rms_impedance_error_after_first"))))),
                "rmse_reference": float(np.sqrt(np.mean(np.square(vals("rmse_reference_after_first")))))}
         rows.append(row)
-        logs[f"{policy}|{terrain}|{sea}"] = next(r for r in rs if r["seed"] == 0)
+        logs[(policy, terrain, sea)] = next(r for r in rs if r["seed"] == 0)
         lines.append(f"| {policy} | {terrain} | {'on' if sea else 'off'} | {row['fall_rate']:.2f} | {row['max_impedance_error']:.4f} "
                      f"| {row['rms_impedance_error']:.4f} | {row['share_over_0_02']:.3f} | {row['rmse_reference']:.4f} |")
-    plots = _plot(logs, az, a.out)
+    plots = _plot(logs, policies, az, a.out)
     doc = {"command": f"python scripts/adaptation_report.py --out {a.out} --strides {a.strides} --seeds {a.seeds} "
                       f"--policies {','.join(policies)}",
            "wall_s": time.perf_counter() - t0, "rmraic": rows,
