@@ -48,7 +48,9 @@ class WalkerSim:
         self.ground_geom = gid("ground")
         self._geom_to_contact = -np.ones(m.ngeom, dtype=int)
         self._geom_to_contact[self.contact_geoms] = np.arange(4)
-        self.total_mass = float(np.sum(m.body_mass))
+        # The walker's mass: mocap bodies (the foot tiles under the terrain contacts, an obstacle) are
+        # kinematic scenery, not part of the body.
+        self.total_mass = float(np.sum(m.body_mass[m.body_mocapid < 0]))
         self.weight = self.total_mass * GRAVITY
         self.socket_site = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, "socket")
         self.ankle_site = {n: mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, f"{n}_ankle")

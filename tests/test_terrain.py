@@ -205,3 +205,23 @@ def test_each_leg_knows_the_step_it_is_making():
         if term or trunc:
             break
     assert modes == {"level", "stairs_up"}  # the prosthesis stepped onto the stairs
+
+
+@pytest.mark.parametrize("kwargs", [{"terrain": {"type": "slope", "angle_deg": 3}}, {"terrain": "rough"},
+                                    {"disturbance": {"obstacle_m": 0.01}}])
+def test_body_weight_is_the_walkers_on_every_terrain(kwargs):
+    """The foot tiles under the terrain contacts and the obstacle are mocap scenery: the weight every
+    body-weight quantity is normalised by (GRF in BW, cost of transport, the device's load thresholds)
+    is the walker's alone, the same as on flat ground."""
+    flat = gym.make("prosthenv/TransfemoralWalk-v0")
+    other = gym.make("prosthenv/TransfemoralWalk-v0", **kwargs)
+    try:
+        _, info_flat = flat.reset(seed=0)
+        _, info = other.reset(seed=0)
+        assert other.unwrapped.sim.model.nmocap > 0  # the scenery this test is about exists
+        assert info["weight"] == pytest.approx(info_flat["weight"], rel=1e-12)
+        subject = flat.unwrapped.subject
+        assert info["weight"] == pytest.approx(subject.mass * 9.81, rel=0.02)  # + the device's own mass
+    finally:
+        flat.close()
+        other.close()
