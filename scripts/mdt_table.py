@@ -10,7 +10,9 @@ resolution. Writes ``OUT/mdt.json`` and ``OUT/table.md``.
 
 ``--policies`` re-runs only those rows; the other rows of an existing ``OUT/mdt.json`` are kept. Each row
 records its policy's code fingerprint (:func:`prosthenv.fingerprint.code_fingerprint`; rows written before
-stop 23 have none).
+stop 23 have none). ``--kinds obstacle`` (a comma list of ``flat``, ``push_x``, ``push_z``, ``obstacle``)
+re-runs only those columns of the rows and keeps the others; each re-run column then records its own
+fingerprint (the row's stays the code that made the rest of it).
 """
 
 from __future__ import annotations
@@ -76,6 +78,8 @@ def main() -> None:
     ap.add_argument("--strides", type=int, default=20)
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--policies", default=",".join(POLICIES))
+    ap.add_argument("--kinds", default=",".join(("flat",) + KINDS),
+                    help="columns to (re-)run: flat (the undisturbed 5 × 40 evaluation), push_x, push_z, obstacle")
     ap.add_argument("--table-only", action="store_true", help="rewrite OUT/table.md from OUT/mdt.json")
     a = ap.parse_args()
     if a.table_only:
@@ -86,24 +90,40 @@ def main() -> None:
         print(text)
         return
     policies = a.policies.split(",")
-    tasks = [("flat", p, a.strides) for p in policies] + [(k, p, a.strides) for p in policies for k in KINDS]
+    kinds = a.kinds.split(",")
+    unknown = sorted(set(kinds) - {"flat", *KINDS})
+    if unknown:
+        raise SystemExit(f"unknown --kinds {unknown}; allowed: flat, {', '.join(KINDS)}")
+    every = set(kinds) == {"flat", *KINDS}
+    tasks = [(k, p, a.strides) for p in policies for k in kinds]
     t0 = time.perf_counter()
     with Pool(a.workers) as pool:
         results = pool.map(_task, tasks, chunksize=1)
     from prosthenv.fingerprint import code_fingerprint
 
-    doc: dict = {p: {"code_fingerprint": code_fingerprint(p, ENV)} for p in policies}  # which code made the row
-    for kind, p, out in results:
-        doc[p][kind] = out
-    doc_all = {"env_id": ENV, "env_kwargs": KW, "strides": a.strides, "wall_s": time.perf_counter() - t0,
-               "command": f"python scripts/mdt_table.py --out {a.out} --strides {a.strides}", "results": doc}
     path = os.path.join(a.out, "mdt.json")
-    if os.path.exists(path):  # re-running some policies keeps the others' rows (same protocol only)
+    old = None
+    if os.path.exists(path):
         with open(path) as f:
             old = json.load(f)
-        if old.get("strides") == a.strides and old.get("env_kwargs") == KW:
-            doc_all["results"] = {**old["results"], **doc}
-            doc_all["rerun"] = {**old.get("rerun", {}), **{p: doc_all["command"] + f" --policies {p}" for p in policies}}
+        if old.get("strides") != a.strides or old.get("env_kwargs") != KW:
+            old = None  # another protocol: its rows are not kept
+    if not every and (old is None or any(p not in old["results"] for p in policies)):
+        raise SystemExit("--kinds re-runs columns of existing rows: run every kind for a new row first")
+    fingerprints = {p: code_fingerprint(p, ENV) for p in policies}
+    if every:
+        doc: dict = {p: {"code_fingerprint": fingerprints[p]} for p in policies}  # which code made the row
+    else:  # the row keeps its other columns; a re-run column says which code made it
+        doc = {p: dict(old["results"][p]) for p in policies}
+    for kind, p, out in results:
+        doc[p][kind] = out if every else {**out, "code_fingerprint": fingerprints[p]}
+    command = f"python scripts/mdt_table.py --out {a.out} --strides {a.strides}"
+    doc_all = {"env_id": ENV, "env_kwargs": KW, "strides": a.strides, "wall_s": time.perf_counter() - t0,
+               "command": command, "results": doc}
+    if old is not None:  # re-running some policies keeps the others' rows (same protocol only)
+        doc_all["results"] = {**old["results"], **doc}
+        suffix = "" if every else f" --kinds {a.kinds}"
+        doc_all["rerun"] = {**old.get("rerun", {}), **{p: command + f" --policies {p}{suffix}" for p in policies}}
     os.makedirs(a.out, exist_ok=True)
     with open(path, "w") as f:
         json.dump(doc_all, f, indent=2)
