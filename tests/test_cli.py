@@ -66,6 +66,19 @@ def test_render_writes_a_video(tmp_path):
     assert bad.returncode == 2 and ".mp4 or .gif" in bad.stderr
 
 
+def test_intact_human_probe_walks_flat_ground_with_the_human_driving_the_prosthesis():
+    """``scripts/intact_human_probe.py`` (diagnosis tool): with the virtual human's QP driving the prosthesis
+    joints (the action ignored: the `passive` policy alone falls at once) the walker walks two strides on
+    flat ground. Also guards the script's anchors in ``VirtualHuman.torques`` (it exits if they are gone)."""
+    from pathlib import Path
+
+    script = Path(__file__).resolve().parents[1] / "scripts" / "intact_human_probe.py"
+    r = subprocess.run([sys.executable, str(script), "--episodes", "1", "--strides", "2"], capture_output=True,
+                       text=True)
+    assert r.returncode == 0, r.stderr
+    assert "falls 0 / 1, strides [2]" in r.stdout, r.stdout
+
+
 def test_trace_episode_script_prints_the_end_of_a_fall():
     """``scripts/trace_episode.py`` (diagnosis tool): the passive leg falls within a stride, and the trace
     ends at the fall with one row per printed step."""
