@@ -78,10 +78,11 @@ def test_rmraic_refuses_the_transfemoral_env(make_env):
 
 def test_pushoff_walks_the_sine_profile_where_pd_falls():
     """The phase-gated push-off law (stop 27) walks Heidarzadeh's 0.04 sin(2x) profile on a seed where
-    ``pd`` — whose ankle does net negative work — falls within 5 strides (the suite's run: seed 3)."""
+    ``pd`` — whose ankle does net negative work — falls within 8 strides (suite seed 4; seed 3 until the
+    stop-29 weight fix)."""
     kwargs = {"subject": "S1", "terrain": "heidarzadeh"}
-    assert evaluate("pd", TT, kwargs, episodes=1, strides=8, seed=3)["summary"]["fall_rate"] == 1.0
-    s = evaluate("pushoff", TT, kwargs, episodes=1, strides=8, seed=3)["summary"]
+    assert evaluate("pd", TT, kwargs, episodes=1, strides=8, seed=4)["summary"]["fall_rate"] == 1.0
+    s = evaluate("pushoff", TT, kwargs, episodes=1, strides=8, seed=4)["summary"]
     assert s["fall_rate"] == 0.0 and s["strides_mean"] == 8
     with pytest.raises(ValueError, match="transtibial ankle alone"):
         make_policy("pushoff", gym.make(TT, sea=True))
@@ -126,10 +127,10 @@ def test_rmraic_config_rejects_a_reference_model_with_too_little_stiffness():
 def test_mode_aware_push_off_walks_up_a_ramp_where_pushoff_falls(policy):
     """``pushoff-mode`` and ``rmraic-pushoff-mode`` (stop 28): on a ramp up the first stance spring follows
     the ground angle and the push-off is stronger; on +3° both walk a training seed on which ``pushoff``
-    falls within 5 strides."""
+    falls within 5 strides (seed 101; 102 until the stop-29 weight fix)."""
     kwargs = {"subject": "S1", "terrain": {"type": "slope", "angle_deg": 3}}
-    assert evaluate("pushoff", TT, kwargs, episodes=1, strides=6, seed=102)["summary"]["fall_rate"] == 1.0
-    s = evaluate(policy, TT, kwargs, episodes=1, strides=6, seed=102)["summary"]
+    assert evaluate("pushoff", TT, kwargs, episodes=1, strides=6, seed=101)["summary"]["fall_rate"] == 1.0
+    s = evaluate(policy, TT, kwargs, episodes=1, strides=6, seed=101)["summary"]
     assert s["fall_rate"] == 0.0 and s["strides_mean"] == 6
     with pytest.raises(ValueError, match="obs_mode=.intent."):
         make_policy(policy, gym.make(TT))
