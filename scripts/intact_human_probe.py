@@ -28,6 +28,8 @@ import prosthenv.envs.transfemoral as transfemoral
 import prosthenv.human as human
 from prosthenv.evaluate import evaluate
 
+#: The right leg's human-driven joint count (hip[, knee]) becomes hip, knee, ankle.
+_NR_ANCHOR, _NR_INTACT = "nr = 2 if self.transtibial else 1", "nr = 3"
 #: The transtibial branch (the amputee's own knee) is replaced by knee *and* ankle tasks.
 _TT_ANCHOR = "    if self.transtibial:  # the amputee"
 _END_ANCHOR = "    # Contact points: no acceleration"
@@ -41,10 +43,10 @@ _PROS_JOINT_TASKS = """    for dof, i in ((7, 4), (8, 5)):  # prosthesis knee, a
 def patch_intact() -> None:
     """Make every VirtualHuman created from now on drive dofs 3–8 (both legs) in this process."""
     src = textwrap.dedent(inspect.getsource(human.VirtualHuman.torques))
-    for anchor in ("nr = 2 if self.transtibial else 1", _TT_ANCHOR, _END_ANCHOR):
+    for anchor in (_NR_ANCHOR, _TT_ANCHOR, _END_ANCHOR):
         if anchor not in src:
             raise SystemExit(f"prosthenv.human.VirtualHuman.torques changed: anchor {anchor!r} not found")
-    src = src.replace("nr = 2 if self.transtibial else 1", "nr = 3")
+    src = src.replace(_NR_ANCHOR, _NR_INTACT)
     src = src[:src.index(_TT_ANCHOR)] + _PROS_JOINT_TASKS + src[src.index(_END_ANCHOR):]
     namespace: dict = {}
     exec(src, human.__dict__, namespace)  # the module's globals: the edited method sees what the original does

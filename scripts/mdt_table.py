@@ -29,6 +29,8 @@ A19 = {  # A19 Table III (simulation, 40 steps): knee RMSE [rad], MDT push x / z
     "rsc": (0.0124, 60, 30, 20), "rpc": (0.0111, 25, 5, 15), "adc": (0.0043, 15, 3, 15),
     "rsac": (0.0059, 35, 8, 20), "aic": (0.0037, 10, 2, 5),
 }
+#: Every column of a row: the undisturbed evaluation, then the disturbance kinds.
+COLUMNS = ("flat",) + KINDS
 ENV = "prosthenv/TransfemoralWalk-v0"
 KW = {"subject": "S1"}
 
@@ -78,7 +80,7 @@ def main() -> None:
     ap.add_argument("--strides", type=int, default=20)
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--policies", default=",".join(POLICIES))
-    ap.add_argument("--kinds", default=",".join(("flat",) + KINDS),
+    ap.add_argument("--kinds", default=",".join(COLUMNS),
                     help="columns to (re-)run: flat (the undisturbed 5 × 40 evaluation), push_x, push_z, obstacle")
     ap.add_argument("--table-only", action="store_true", help="rewrite OUT/table.md from OUT/mdt.json")
     a = ap.parse_args()
@@ -91,16 +93,10 @@ def main() -> None:
         return
     policies = a.policies.split(",")
     kinds = a.kinds.split(",")
-    unknown = sorted(set(kinds) - {"flat", *KINDS})
+    unknown = sorted(set(kinds) - set(COLUMNS))
     if unknown:
-        raise SystemExit(f"unknown --kinds {unknown}; allowed: flat, {', '.join(KINDS)}")
-    every = set(kinds) == {"flat", *KINDS}
-    tasks = [(k, p, a.strides) for p in policies for k in kinds]
-    t0 = time.perf_counter()
-    with Pool(a.workers) as pool:
-        results = pool.map(_task, tasks, chunksize=1)
-    from prosthenv.fingerprint import code_fingerprint
-
+        raise SystemExit(f"unknown --kinds {unknown}; allowed: {', '.join(COLUMNS)}")
+    every = set(kinds) == set(COLUMNS)
     path = os.path.join(a.out, "mdt.json")
     old = None
     if os.path.exists(path):
@@ -108,8 +104,14 @@ def main() -> None:
             old = json.load(f)
         if old.get("strides") != a.strides or old.get("env_kwargs") != KW:
             old = None  # another protocol: its rows are not kept
-    if not every and (old is None or any(p not in old["results"] for p in policies)):
+    if not every and (old is None or any(p not in old["results"] for p in policies)):  # checked before any run
         raise SystemExit("--kinds re-runs columns of existing rows: run every kind for a new row first")
+    tasks = [(k, p, a.strides) for p in policies for k in kinds]
+    t0 = time.perf_counter()
+    with Pool(a.workers) as pool:
+        results = pool.map(_task, tasks, chunksize=1)
+    from prosthenv.fingerprint import code_fingerprint
+
     fingerprints = {p: code_fingerprint(p, ENV) for p in policies}
     if every:
         doc: dict = {p: {"code_fingerprint": fingerprints[p]} for p in policies}  # which code made the row
