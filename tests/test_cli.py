@@ -79,6 +79,24 @@ def test_intact_human_probe_walks_flat_ground_with_the_human_driving_the_prosthe
     assert "falls 0 / 1, strides [2]" in r.stdout, r.stdout
 
 
+def test_landing_probe_lists_alternating_landings_and_its_slope_assist_is_off_on_flat_ground():
+    """``scripts/landing_probe.py`` (diagnosis tool): on flat ground `pd`'s landings alternate between the
+    feet, each heel lands ahead of the centre of mass, and the diagnostic slope assist pushes nothing there
+    (the events are identical with and without it)."""
+    from pathlib import Path
+
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "scripts"))
+    from landing_probe import landings
+
+    events, info = landings("pd", {"subject": "S1"}, seed=0, strides=3)
+    lands = [e for e in events if e["event"] == "land"]
+    assert not info["fall"] and len(lands) >= 5
+    assert all(a["foot"] != b["foot"] for a, b in zip(lands, lands[1:]))
+    assert all(e["heel_ahead_of_com"] > 0.05 for e in lands[1:])
+    assisted, _ = landings("pd", {"subject": "S1"}, seed=0, strides=3, assist=1.0)
+    assert assisted == events
+
+
 def test_trace_episode_script_prints_the_end_of_a_fall():
     """``scripts/trace_episode.py`` (diagnosis tool): the passive leg falls within a stride, and the trace
     ends at the fall with one row per printed step."""
