@@ -27,37 +27,25 @@ import math
 import os
 import sys
 
-import gymnasium as gym
-
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-
-import prosthenv  # noqa: E402,F401  (registers the envs)
-from prosthenv.baselines import make_policy, policy_env_kwargs  # noqa: E402
+from trace_episode import episode  # noqa: E402  (scripts/ is not a package)
 
 FEET = ((0, "sound", 4), (2, "pros", 7))  # (first contact index, name, knee dof)
 
 
 def landings(policy: str, env_kwargs: dict, seed: int, strides: int, assist: float = 0.0,
              env_id: str = "prosthenv/TransfemoralWalk-v0") -> tuple[list[dict], dict]:
-    """Every landing and lift-off of one seeded episode (dicts, in time order) and the last ``info``."""
-    env = gym.make(env_id, **{**policy_env_kwargs(policy), **env_kwargs, "max_strides": strides})
+    """Every landing and lift-off of one seeded episode (dicts, in time order, from the end of the first
+    control step on) and the last ``info``."""
     events: list[dict] = []
-    try:
-        u = env.unwrapped
-        obs, _ = env.reset(seed=seed)
-        pol = make_policy(policy, env)
-        if hasattr(pol, "reset"):
-            pol.reset()
+    prev = None
+    for u, _pol, info in episode(policy, env_id, env_kwargs, seed, strides):
         sim = u.sim
-        prev = u._contacts.active.copy()
-        while True:
-            if assist:
-                x = float(sim.qpos[0])
-                sim.data.xfrc_applied[sim.torso_body, 0] = assist * sim.weight * math.sin(
-                    math.atan(u.terrain.slope(x, 0.6)))
-            action, _ = pol.predict(obs)
-            obs, _, term, trunc, info = env.step(action)
-            c = u._contacts.active
+        if assist:  # for the next control step (the force stays applied until it is set again)
+            sim.data.xfrc_applied[sim.torso_body, 0] = assist * sim.weight * math.sin(
+                math.atan(u.terrain.slope(float(sim.qpos[0]), 0.6)))
+        c = u._contacts.active
+        if prev is not None:
             pts = sim.contact_point_pos()
             for k, name, knee in FEET:
                 was, now, other = prev[k] or prev[k + 1], c[k] or c[k + 1], 2 - k
@@ -70,11 +58,8 @@ def landings(policy: str, env_kwargs: dict, seed: int, strides: int, assist: flo
                                    "other_heel": bool(c[other]), "other_toe": bool(c[other + 1])})
                 elif was and not now:
                     events.append({"t": info["time"], "event": "lift", "foot": name, "speed": float(sim.qvel[0])})
-            prev = c.copy()
-            if term or trunc:
-                return events, info
-    finally:
-        env.close()
+        prev = c.copy()
+    return events, info
 
 
 def main() -> None:
