@@ -10,6 +10,12 @@
    TransfemoralWalk-v0, S1 seed 0) over time, as PNGs.
 
     python scripts/adaptation_report.py --out results/adaptation --strides 20
+
+``--control-hz F`` (default 200, the benchmark's device loop) runs part 1 with the device controller at F
+(``control_hz=F``; the virtual human keeps re-planning at 200 Hz, ``human_hz=200``, and the physics at
+1 kHz) and writes ``adaptation_<F>hz.json`` / ``rmraic_table_<F>hz.md`` / ``<policy>_parameters_<F>hz.png``
+instead, without part 2: H19 simulated in continuous time, so their 0.02 rad claim is also measured on a
+1 kHz loop (results/STATUS.md "Stop 32").
 """
 
 from __future__ import annotations
@@ -22,6 +28,7 @@ from multiprocessing import Pool
 
 import numpy as np
 
+DEFAULT_HZ = 200.0  # the benchmark's control (and virtual-human) rate
 CONDITIONS = [(terrain, sea) for terrain in ("flat", "heidarzadeh") for sea in (False, True)]
 
 
@@ -31,8 +38,9 @@ def _rmraic(task: tuple) -> dict:
     import prosthenv  # noqa: F401
     from prosthenv.baselines import make_policy
 
-    policy, terrain, sea, seed, strides = task
-    env = gym.make("prosthenv/TranstibialWalk-v0", subject="S1", terrain=terrain, sea=sea, max_strides=strides)
+    policy, terrain, sea, seed, strides, control_hz = task
+    rate = {} if control_hz == DEFAULT_HZ else {"control_hz": control_hz, "human_hz": DEFAULT_HZ}
+    env = gym.make("prosthenv/TranstibialWalk-v0", subject="S1", terrain=terrain, sea=sea, max_strides=strides, **rate)
     pol = make_policy(policy, env)
     obs, _ = env.reset(seed=seed)
     pol.reset()
@@ -111,7 +119,7 @@ def _save(fig, path: str) -> str:
     return path
 
 
-def _plot(rm: dict, policies: list[str], az: list[dict], out: str) -> list[str]:
+def _plot(rm: dict, policies: list[str], az: list[dict], out: str, suffix: str = "") -> list[str]:
     import matplotlib
 
     matplotlib.use("Agg")
@@ -127,7 +135,9 @@ def _plot(rm: dict, policies: list[str], az: list[dict], out: str) -> list[str]:
             t = [x[0] for x in run["param_log"]]
             _panel(ax, t, [x[1] for x in run["param_log"]], run["p_true"], run["names"],
                    f"{policy}, flat, SEA {'on' if sea else 'off'} (S1 seed 0); final γ̂ = {run['param_log'][-1][2]:.2f} N·m")
-        paths.append(_save(fig, os.path.join(out, f"{policy}_parameters.png")))
+        paths.append(_save(fig, os.path.join(out, f"{policy}_parameters{suffix}.png")))
+    if not az:
+        return paths
     fig, axes = plt.subplots(1, len(az), figsize=(4.6 * len(az), 4), squeeze=False)
     for ax, d in zip(axes[0], az):
         _panel(ax, [x[0] for x in d["log"]], [x[1] for x in d["log"]], d["p_true"], d["names"],
@@ -143,14 +153,19 @@ def main() -> None:
     ap.add_argument("--seeds", type=int, default=5)
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--policies", default="rmraic,rmraic-pushoff", help="comma-separated rmraic policies")
+    ap.add_argument("--control-hz", type=float, default=DEFAULT_HZ,
+                    help="device control rate for part 1 [Hz]: a multiple of the human's 200 Hz that divides the 1 kHz "
+                         "physics rate, i.e. 200 or 1000 (the env checks); not 200: part 1 only")
     a = ap.parse_args()
+    default_rate = a.control_hz == DEFAULT_HZ
+    suffix = "" if default_rate else f"_{a.control_hz:g}hz"
     policies = [p for p in a.policies.split(",") if p]
     os.makedirs(a.out, exist_ok=True)
     t0 = time.perf_counter()
-    tasks = [(p, t, s, seed, a.strides) for p in policies for t, s in CONDITIONS for seed in range(a.seeds)]
+    tasks = [(p, t, s, seed, a.strides, a.control_hz) for p in policies for t, s in CONDITIONS for seed in range(a.seeds)]
     with Pool(a.workers) as pool:
         runs = pool.map(_rmraic, tasks, chunksize=1)
-        az = pool.map(_azimi, [(law, 40) for law in ("adc", "rsac", "aic")], chunksize=1)
+        az = pool.map(_azimi, [(law, 40) for law in ("adc", "rsac", "aic")], chunksize=1) if default_rate else []
     rows, logs = [], {}
     lines = ["| policy | terrain | SEA | falls | max \\|φ − φ_m\\| after stride 1 (rad, worst seed) | RMS φ − φ_m after "
              "stride 1 | steps with \\|φ − φ_m\\| > 0.02 | RMSE vs reference after stride 1 |", "|---|---|---|---|---|---|---|---|"]
@@ -166,15 +181,16 @@ def main() -> None:
         logs[(policy, terrain, sea)] = next(r for r in rs if r["seed"] == 0)
         lines.append(f"| {policy} | {terrain} | {'on' if sea else 'off'} | {row['fall_rate']:.2f} | {row['max_impedance_error']:.4f} "
                      f"| {row['rms_impedance_error']:.4f} | {row['share_over_0_02']:.3f} | {row['rmse_reference']:.4f} |")
-    plots = _plot(logs, policies, az, a.out)
+    plots = _plot(logs, policies, az, a.out, suffix)
     doc = {"command": f"python scripts/adaptation_report.py --out {a.out} --strides {a.strides} --seeds {a.seeds} "
-                      f"--policies {','.join(policies)}",
+                      f"--policies {','.join(policies)}" + ("" if default_rate else f" --control-hz {a.control_hz:g}"),
+           "control_hz": a.control_hz, "human_hz": DEFAULT_HZ,
            "wall_s": time.perf_counter() - t0, "rmraic": rows,
            "runs": [{k: v for k, v in r.items() if k not in ("param_log", "names")} for r in runs],
            "azimi": [{k: v for k, v in d.items() if k != "log"} for d in az], "plots": plots}
-    with open(os.path.join(a.out, "adaptation.json"), "w") as f:
+    with open(os.path.join(a.out, f"adaptation{suffix}.json"), "w") as f:
         json.dump(doc, f, indent=2)
-    with open(os.path.join(a.out, "rmraic_table.md"), "w") as f:
+    with open(os.path.join(a.out, f"rmraic_table{suffix}.md"), "w") as f:
         f.write("\n".join(lines) + "\n")
     print("\n".join(lines))
     print("plots:", ", ".join(plots))
