@@ -41,7 +41,7 @@ body model. The estimate history is logged every ``log_every`` steps (:attr:`par
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import gymnasium as gym
@@ -217,9 +217,7 @@ class AdaptivePolicy:
         names = ("knee_angle", "ankle_angle", "knee_velocity", "ankle_velocity", "imu_pitch", "imu_pitch_rate",
                  "imu_acc_x", "imu_acc_z", "domain")
         self._i = {n: index(n, mode) for n in names}
-        # The family was tuned with the legacy phase-rate estimate's swing-start q̈_d pulse and falls more
-        # without it (results/STATUS.md "Stop 31" item 1): kept until it is re-tuned.
-        self.desired = DesiredJoints(GaitReference(u.controller_body_model), self.dt, mode, legacy_switch_rate=True)
+        self.desired = DesiredJoints(GaitReference(u.controller_body_model), self.dt, mode)
         self.u_max = np.asarray(env.action_space.high, dtype=float)
         pd = PDConfig()
         self._pd_gains = {True: (pd.kp_stance[1], pd.kd_stance[1]), False: (pd.kp_swing[1], pd.kd_swing[1])}

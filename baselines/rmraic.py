@@ -57,6 +57,12 @@ With the SEA (``sea=True``) the law's ankle torque is the spring-moment command 
 (:class:`SEAInnerLoop`): ``θ_L* = φ + atan(τ*/(K_s r²))`` (eq. 7 inverted), ``T_m = (τ* + k_p(θ_L* − θ_L)
 + k_d(φ̇ − θ̇_L)) / (η N)`` — the motor position loop drives the spring deflection.
 
+At another control rate the law runs unchanged, except that the phase-rate low-pass of the reference
+(:class:`prosthenv.baselines.desired.DesiredJoints`) is scaled with the control period
+(``phase_rate_smoothing``). On a 1 kHz device loop (``control_hz=1000, human_hz=200``; H19 simulated in
+continuous time) ``rmraic-pushoff`` follows its model to < 0.02 rad after the first stride
+(``scripts/adaptation_report.py --control-hz 1000``; results/STATUS.md "Stop 32").
+
 Diagnostics: ``last_diagnostics["impedance_error"] = φ − φ_m`` (H19 Fig. 8's tracking error) and the
 estimates θ̂, γ̂ in :attr:`param_log` every ``log_every`` steps.
 """
@@ -78,6 +84,7 @@ from prosthenv.model.pinocchio_model import transtibial_prosthesis_model
 from prosthenv.reference import GaitReference
 
 ANKLE_JOINT = 4  # Pinocchio joint id of the ankle in the transtibial prosthesis model
+SMOOTHING_PERIOD = 0.005  # [s] the control period ``RMRAICConfig.phase_rate_smoothing`` is given for
 
 
 @dataclass(frozen=True)
@@ -103,10 +110,13 @@ class RMRAICConfig:
     sea_kd: float = 20.0  # ours: spring deflection-rate damping [N·m·s/rad] (ζ ≈ 0.5–0.7 of the spring–motor
     # mode; S1 seeds 0–1 × 8 strides: 10 fell within 1–4 strides, 20 walked both, 30 fell at stride 1)
     log_every: int = 10
+    phase_rate_smoothing: float = 0.2  # ours: DesiredJoints' phase-rate low-pass per 5 ms, scaled with Δt (below)
     pushoff: PushOffConfig | None = None  # ours: stance reference model = ``pushoff``'s springs and damping
     pushoff_inertia: float = 0.2  # ours: I_d of that stance model [kg·m²]
 
     def __post_init__(self) -> None:
+        if not 0.0 < self.phase_rate_smoothing <= 1.0:
+            raise ValueError(f"RMRAIC phase_rate_smoothing must be in (0, 1], got {self.phase_rate_smoothing}")
         for k in ("inertia", "damping", "stiffness", "lam", "gamma", "boundary", "k2"):
             if getattr(self, k) <= 0:
                 raise ValueError(f"RMRAIC {k} must be > 0, got {getattr(self, k)}")
@@ -166,7 +176,12 @@ class RMRAICPolicy:
         mode = u.obs_mode
         self._i = {n: index(n, mode) for n in ("ankle_angle", "ankle_velocity", "imu_pitch", "imu_pitch_rate",
                                                 "insole_my", "domain")}
-        self.desired = DesiredJoints(GaitReference(u.controller_body_model), self.dt, mode)
+        # DesiredJoints' phase-rate low-pass is a gain per control step, chosen at 200 Hz: scaled with the control
+        # period it keeps its ≈ 22 ms time constant, and the q̈_d pulse it passes at toe-off (the phase estimate's
+        # jump counts as a rate) its size, at any rate. At 1 kHz the unscaled 0.2 made that pulse ≈ 25 × larger
+        # and the swing model ran away (results/STATUS.md "Stop 32"). Exact (0.2) at 200 Hz.
+        smoothing = min(1.0, c.phase_rate_smoothing * self.dt / SMOOTHING_PERIOD)
+        self.desired = DesiredJoints(GaitReference(u.controller_body_model), self.dt, mode, smoothing=smoothing)
         self.sea = SEAInnerLoop(env, c, mode) if getattr(u, "sea_enabled", False) else None
         self._springs = StanceSprings(c.pushoff, mode) if c.pushoff is not None else None
         self.u_max = float(env.action_space.high[0])

@@ -113,6 +113,14 @@ def test_rmraic_with_a_push_off_model_walks_the_sine_profile_and_tracks_its_mode
     assert not fell and np.sqrt(np.mean(err**2)) < 0.02 and err.max() < 0.05
 
 
+def test_rmraic_with_a_push_off_model_meets_h19s_bound_on_a_1khz_loop():
+    """H19 simulated in continuous time. On a 1 kHz device loop (the human re-planning at its usual 200 Hz)
+    ``rmraic-pushoff`` keeps |φ − φ_m| below H19's 0.02 rad at every control step after the first stride
+    (at 200 Hz the maximum is ≈ 0.03, a sampling limit: results/STATUS.md "Stop 31", "Stop 32")."""
+    fell, err = _impedance_errors("rmraic-pushoff", 0, 4, control_hz=1000.0, human_hz=200.0)
+    assert not fell and len(err) > 1000 and err.max() < 0.02
+
+
 def test_rmraic_config_rejects_a_reference_model_with_too_little_stiffness():
     from prosthenv.baselines import RMRAICConfig
     from prosthenv.baselines.pushoff import PushOffConfig
@@ -121,6 +129,8 @@ def test_rmraic_config_rejects_a_reference_model_with_too_little_stiffness():
         RMRAICConfig(pushoff=PushOffConfig(k_pushoff=10.0))
     with pytest.raises(ValueError, match="pushoff_inertia"):
         RMRAICConfig(pushoff=PushOffConfig(), pushoff_inertia=0.0)
+    with pytest.raises(ValueError, match="phase_rate_smoothing"):
+        RMRAICConfig(phase_rate_smoothing=0.0)
 
 
 @pytest.mark.parametrize("policy", ["pushoff-mode", "rmraic-pushoff-mode"])
