@@ -178,7 +178,7 @@ class RMRAICPolicy:
                                                 "insole_my", "domain")}
         # DesiredJoints' phase-rate low-pass is a gain per control step, chosen at 200 Hz: scaled with the control
         # period it keeps its ≈ 22 ms time constant, and the q̈_d pulse it passes at toe-off (the phase estimate's
-        # jump counts as a rate) its size, at any rate. At 1 kHz the unscaled 0.2 made that pulse ≈ 25 × larger
+        # jump counts as a rate) its size, at any rate. At 1 kHz the unscaled 0.2 made that pulse ≈ 17 × larger
         # and the swing model ran away (results/STATUS.md "Stop 32"). Exact (0.2) at 200 Hz.
         smoothing = min(1.0, c.phase_rate_smoothing * self.dt / SMOOTHING_PERIOD)
         self.desired = DesiredJoints(GaitReference(u.controller_body_model), self.dt, mode, smoothing=smoothing)
