@@ -39,8 +39,8 @@ def _rmraic(task: tuple) -> dict:
     from prosthenv.baselines import make_policy
 
     policy, terrain, sea, seed, strides, control_hz = task
-    rate = {} if control_hz == DEFAULT_HZ else {"control_hz": control_hz, "human_hz": DEFAULT_HZ}
-    env = gym.make("prosthenv/TranstibialWalk-v0", subject="S1", terrain=terrain, sea=sea, max_strides=strides, **rate)
+    env = gym.make("prosthenv/TranstibialWalk-v0", subject="S1", terrain=terrain, sea=sea, max_strides=strides,
+                   control_hz=control_hz, human_hz=DEFAULT_HZ)
     pol = make_policy(policy, env)
     obs, _ = env.reset(seed=seed)
     pol.reset()
