@@ -12,8 +12,14 @@ load-side motor inertia J (assumed, :class:`prosthenv.params.TranstibialProsthes
 
     J θ̈_L = η N T_m − τ_s − b θ̇_L                                               (eq. 4 with inertia)
 
-integrated semi-implicitly at the physics rate. At rest this is H19's eq. 6 with τ_ankle = τ_s:
-``T_m = τ_s / (η N)``.
+integrated semi-implicitly at the physics rate. At rest the motor carries the spring moment,
+``T_m = τ_s / (η N)``: a series spring cannot lower the static motor torque.
+
+H19 itself did not put the SEA in the loop. It computed the motor torque after the fact (eqs. 8–10) with
+θ_L estimated by "the spring moment about the ankle equals the ground–prosthesis moment during stance"
+(Sec. 4.2), which :func:`h19_motor_torques` reproduces. Under that estimate the stance motor torque is
+``(τ_ankle + τ_ext) / (η N)``, i.e. only what the foot's own dynamics leave of the ankle torque: the
+"cut" of their Fig. 12 comes from the estimate, not from the springs (results/STATUS.md "Stop 33").
 """
 
 from __future__ import annotations
@@ -48,8 +54,17 @@ class SeriesElasticActuator:
         self.theta += self.omega * dt
         return tau_s
 
-    @staticmethod
-    def motor_torque_h19(p: TranstibialProsthesis, tau_ankle: float, theta_l: float, phi: float) -> float:
-        """H19 eq. 6 as printed: ``T_m = (τ_ankle + K_s r² tan(θ_L − φ)) / (η N)`` (their reported quantity)."""
-        d = theta_l - phi
-        return (tau_ankle + p.sea_stiffness(d) * math.tan(d)) / (p.sea_efficiency * p.sea_ratio)
+
+
+def h19_motor_torques(p: TranstibialProsthesis, tau_ankle: float, ground_moment: float,
+                      loaded: bool) -> tuple[float, float]:
+    """H19's after-the-fact motor torques ``(T_m^NSE, T_m)`` [N·m] of an ankle torque ``tau_ankle`` (eqs. 8–10).
+
+    ``T_m^NSE = τ_ankle / (η N)`` (eq. 9, no series elasticity); ``T_m = T_m^NSE + T_SSE`` (eq. 10) with
+    ``T_SSE = K_s r² tan(θ_L − φ) / (η N)`` (eq. 8) evaluated with H19's estimate of θ_L (Sec. 4.2): while the
+    foot is ``loaded`` the spring moment equals the ground–prosthesis moment ``ground_moment`` (τ_ext, about
+    the ankle, + dorsiflexing), so K_s (eq. 7) drops out; in swing the springs carry nothing.
+    """
+    en = p.sea_efficiency * p.sea_ratio
+    t_nse = tau_ankle / en
+    return t_nse, t_nse + (ground_moment / en if loaded else 0.0)

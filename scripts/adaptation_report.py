@@ -6,6 +6,10 @@
    of H19's tracking error φ − φ_m (the impedance model) and the RMSE against the reference φ_d; the
    acceptance number is the maximum |φ − φ_m| over all strides after the first (the table also gives the
    share of those control steps with |φ − φ_m| > 0.02 rad).
+   The same runs give H19's motor torques (Fig. 12): T_m^NSE (eq. 9) and T_m (eq. 10 with their θ_L
+   estimate, the spring moment equal to the ground moment in stance; :func:`prosthenv.sea.h19_motor_torques`)
+   of the applied ankle torque, and with the SEA in the loop the motor torque actually commanded — RMS and
+   peak after the first stride, in stance and swing (``motor_torque*.md``, ``h19_motor_torque*.png``).
 2. Estimates θ̂ / θ (each rmraic policy, ``<policy>_parameters.png``) and p̂ / p (adc, rsac, aic on
    TransfemoralWalk-v0, S1 seed 0) over time, as PNGs.
 
@@ -44,10 +48,12 @@ def _rmraic(task: tuple) -> dict:
     pol = make_policy(policy, env)
     obs, _ = env.reset(seed=seed)
     pol.reset()
-    em, ed, st = [], [], []
+    em, ed, st, tq = [], [], [], []
     while True:
         a, _ = pol.predict(obs)
         obs, _, term, trunc, info = env.step(a)
+        tq.append((info["motor_torque_h19_nse"], info["motor_torque_h19"], info.get("motor_torque", np.nan),
+                   info["domain"] == "stance"))
         em.append(pol.last_diagnostics["impedance_error"])
         ed.append(info["actual"][1] - info["desired"][1])
         st.append(info["strides"])
@@ -59,13 +65,74 @@ def _rmraic(task: tuple) -> dict:
             "rmse_reference": float(np.sqrt(np.mean(ed[st == k] ** 2)))} for k in np.unique(st)]
     later = st >= 1
     env.close()
+    tq = np.asarray(tq, dtype=float)
+    motor = {f"{name}_{dom}": _rms_peak(tq[later & mask, col]) for col, name in ((0, "h19_nse"), (1, "h19"), (2, "commanded"))
+             for dom, mask in (("stance", tq[:, 3] > 0.5), ("swing", tq[:, 3] <= 0.5))}
     return {"policy": policy, "terrain": terrain, "sea": sea, "seed": seed, "fell": bool(term), "strides": int(info["strides"]),
             "max_impedance_error_after_first": float(em[later].max()) if later.any() else None,
             "rms_impedance_error_after_first": float(np.sqrt(np.mean(em[later] ** 2))) if later.any() else None,
             "steps_after_first": int(later.sum()), "steps_over_0_02_after_first": int((em[later] > 0.02).sum()),
             "rmse_reference_after_first": float(np.sqrt(np.mean(ed[later] ** 2))) if later.any() else None,
-            "per_stride": per, "p_true": list(pol.theta_true), "names": param_names(("foot",), ("ankle",)),
+            "motor_torque": motor, "motor_trace": tq[:, :3].tolist() if seed == 0 and terrain == "flat" else None,
+            "dt": float(env.unwrapped.dt), "per_stride": per, "p_true": list(pol.theta_true), "names": param_names(("foot",), ("ankle",)),
             "param_log": [(t, list(p), g) for t, p, g in pol.param_log] if seed == 0 else None}
+
+
+def _rms_peak(x: np.ndarray) -> tuple[float, float] | None:
+    """(RMS, peak |x|) of the finite values of ``x``; None if there are none."""
+    x = x[np.isfinite(x)]
+    return (float(np.sqrt(np.mean(x**2))), float(np.abs(x).max())) if len(x) else None
+
+
+def _motor_table(runs: list[dict], policies: list[str]) -> list[str]:
+    """Motor torque RMS / peak [N·m] after stride 1, worst seed for the peak, RMS over the seeds' steps."""
+    lines = ["| policy | terrain | SEA | stance: T_m^NSE (eq. 9) | stance: T_m (eq. 10, H19's θ_L) | stance: commanded "
+             "| swing: T_m^NSE = T_m | swing: commanded |", "|---|---|---|---|---|---|---|---|"]
+
+    def cell(rs: list[dict], key: str) -> str:
+        v = [r["motor_torque"][key] for r in rs if r["motor_torque"][key] is not None]
+        if not v:
+            return "–"
+        return f"{np.sqrt(np.mean([x[0] ** 2 for x in v])):.3f} / {max(x[1] for x in v):.2f}"
+
+    for policy, (terrain, sea) in ((p, c) for p in policies for c in CONDITIONS):
+        rs = [r for r in runs if r["policy"] == policy and r["terrain"] == terrain and r["sea"] == sea]
+        lines.append(f"| {policy} | {terrain} | {'on' if sea else 'off'} | {cell(rs, 'h19_nse_stance')} | "
+                     f"{cell(rs, 'h19_stance')} | {cell(rs, 'commanded_stance')} | {cell(rs, 'h19_swing')} | "
+                     f"{cell(rs, 'commanded_swing')} |")
+    return lines
+
+
+def _plot_motor(runs: list[dict], policy: str, out: str, suffix: str) -> str | None:
+    """H19 Fig. 12 for our walker: T_m^NSE and T_m (H19's θ_L) of the stiff drive, and the SEA's commanded
+    motor torque, over strides 3–5 of the flat seed-0 walks."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    pick = {sea: next((r for r in runs if r["policy"] == policy and r["terrain"] == "flat" and r["sea"] == sea
+                       and r["seed"] == 0), None) for sea in (False, True)}
+    if pick[False] is None:
+        return None
+    fig, axes = plt.subplots(2, 1, figsize=(10, 6.5), sharex=True)
+    panels = ((False, ((0, "T_m^NSE = τ/(η N), eq. 9"), (1, "T_m, eq. 10 with H19's θ_L estimate")),
+               "stiff drive (no SEA): H19's after-the-fact motor torques (their Fig. 12)"),
+              (True, ((0, "spring moment / (η N)"), (2, "commanded motor torque")),
+               "SEA in the loop (sea=True): what the motor must do"))
+    for ax, (sea, cols, title) in zip(axes, panels):
+        r = pick[sea]
+        if r is None or r["motor_trace"] is None:
+            continue
+        tr, dt = np.asarray(r["motor_trace"]), r["dt"]
+        n0, n1 = int(2.0 / dt), int(5.0 / dt)  # 3 s from t = 2 s (strides 1–4)
+        for col, label in cols:
+            ax.plot(np.arange(len(tr))[n0:n1] * dt, tr[n0:n1, col], lw=1.0, label=label)
+        ax.set_ylabel("motor torque [N·m]")
+        ax.set_title(f"{policy}, S1 seed 0, flat — {title}", fontsize=10)
+        ax.legend(fontsize=8)
+    axes[-1].set_xlabel("time [s]")
+    return _save(fig, os.path.join(out, f"h19_motor_torque{suffix}.png"))
 
 
 PIN_NAMES = ("m", "m·c_x", "m·c_y", "m·c_z", "I_xx", "I_xy", "I_yy", "I_xz", "I_yz", "I_zz")
@@ -182,17 +249,24 @@ def main() -> None:
         lines.append(f"| {policy} | {terrain} | {'on' if sea else 'off'} | {row['fall_rate']:.2f} | {row['max_impedance_error']:.4f} "
                      f"| {row['rms_impedance_error']:.4f} | {row['share_over_0_02']:.3f} | {row['rmse_reference']:.4f} |")
     plots = _plot(logs, policies, az, a.out, suffix)
+    motor_lines = _motor_table(runs, policies)
+    motor_plot = _plot_motor(runs, "rmraic-pushoff" if "rmraic-pushoff" in policies else policies[0], a.out, suffix)
+    plots += [motor_plot] if motor_plot else []
     doc = {"command": f"python scripts/adaptation_report.py --out {a.out} --strides {a.strides} --seeds {a.seeds} "
                       f"--policies {','.join(policies)}" + ("" if default_rate else f" --control-hz {a.control_hz:g}"),
            "control_hz": a.control_hz, "human_hz": DEFAULT_HZ,
            "wall_s": time.perf_counter() - t0, "rmraic": rows,
-           "runs": [{k: v for k, v in r.items() if k not in ("param_log", "names")} for r in runs],
+           "runs": [{k: v for k, v in r.items() if k not in ("param_log", "names", "motor_trace")} for r in runs],
            "azimi": [{k: v for k, v in d.items() if k != "log"} for d in az], "plots": plots}
     with open(os.path.join(a.out, f"adaptation{suffix}.json"), "w") as f:
         json.dump(doc, f, indent=2)
     with open(os.path.join(a.out, f"rmraic_table{suffix}.md"), "w") as f:
         f.write("\n".join(lines) + "\n")
+    with open(os.path.join(a.out, f"motor_torque{suffix}.md"), "w") as f:
+        f.write("Motor torque RMS / peak [N·m] after stride 1 (S1, %d seeds × %d strides; "
+                "`python scripts/adaptation_report.py`)\n\n" % (a.seeds, a.strides) + "\n".join(motor_lines) + "\n")
     print("\n".join(lines))
+    print("\n".join(motor_lines))
     print("plots:", ", ".join(plots))
 
 

@@ -6,9 +6,10 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 from prosthenv.baselines import make_policy
+from prosthenv.envs.observation import index
 from prosthenv.evaluate import evaluate
 from prosthenv.params import TranstibialProsthesis, build_transtibial_body, make_subject
-from prosthenv.sea import SeriesElasticActuator
+from prosthenv.sea import SeriesElasticActuator, h19_motor_torques
 
 TT = "prosthenv/TranstibialWalk-v0"
 
@@ -52,6 +53,35 @@ def test_sea_spring_law_and_motor_dynamics():
     for _ in range(100000):  # 10 s: the lightly damped spring–motor mode has decayed
         sea.step(0.5, 0.0, 1e-4)
     assert sea.spring_torque(0.0) == pytest.approx(p.sea_efficiency * p.sea_ratio * 0.5, rel=1e-3)
+
+
+def test_h19_after_the_fact_motor_torque_cuts_the_stance_torque_only_through_its_theta_l_estimate():
+    """H19 eqs. 8–10 with their θ_L estimate (spring moment = ground moment in stance): in swing T_m is the
+    stiff drive's τ/(η N); in stance (τ + τ_ext)/(η N). On a walk, where the loaded foot is nearly in moment
+    balance (τ ≈ −τ_ext), that removes most of the stance motor torque — the "cut" of H19's Fig. 12."""
+    p = TranstibialProsthesis()
+    en = p.sea_efficiency * p.sea_ratio
+    assert h19_motor_torques(p, 40.0, -30.0, False) == pytest.approx((40.0 / en, 40.0 / en))
+    assert h19_motor_torques(p, 40.0, -30.0, True) == pytest.approx((40.0 / en, 10.0 / en))
+    env = gym.make(TT, subject="S1", max_strides=3)
+    pol = make_policy("rmraic-pushoff", env)
+    obs, _ = env.reset(seed=0)
+    pol.reset()
+    i_fz = index("insole_fz", env.unwrapped.obs_mode)  # the ideal sensors of the base id: the true foot load
+    nse, tm, loaded = [], [], []
+    for _ in range(600):
+        obs, _, term, trunc, info = env.step(pol.predict(obs)[0])
+        nse.append(info["motor_torque_h19_nse"])
+        tm.append(info["motor_torque_h19"])
+        loaded.append(obs[i_fz] > 0.0)
+        if term or trunc:
+            break
+    env.close()
+    nse, tm, loaded = np.asarray(nse), np.asarray(tm), np.asarray(loaded)
+    assert loaded.any() and (~loaded).any()
+    np.testing.assert_allclose(tm[~loaded], nse[~loaded])
+    rms = lambda x: float(np.sqrt(np.mean(x**2)))  # noqa: E731
+    assert rms(tm[loaded]) < 0.3 * rms(nse[loaded])
 
 
 def test_rmraic_walks_and_tracks_its_impedance_model():

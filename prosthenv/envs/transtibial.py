@@ -15,8 +15,10 @@ surfaces, sensors, disturbances, metrics) except the body and the actuator:
   knee channels are the intact knee (as a thigh–shank IMU pair would estimate it). With ``sea=True``
   (``obs_mode`` "sea") two fields follow: ``motor_angle`` θ_L = θ_m/N [rad] and ``motor_velocity``.
 * ``info["torque"]`` is ``[0, ankle torque]`` (the knee is the human's), so the effort and work
-  metrics count the device only; ``info["motor_torque"]`` is the SEA command (``sea=True``) and
-  ``info["motor_torque_h19"]`` H19's eq. 6 motor torque of the applied ankle torque. The knee RMSE in
+  metrics count the device only; ``info["motor_torque"]`` is the SEA command (``sea=True``);
+  ``info["motor_torque_h19"]`` and ``info["motor_torque_h19_nse"]`` are H19's after-the-fact motor torques
+  of the applied ankle torque, T_m (eq. 10, their θ_L estimate) and T_m^NSE (eq. 9) —
+  :func:`prosthenv.sea.h19_motor_torques`, from the true ground moment and foot load. The knee RMSE in
   the metrics is the human's own knee tracking; the ankle RMSE is the device's.
 
 Version history: v0 first release.
@@ -29,7 +31,7 @@ import numpy as np
 from prosthenv.envs.observation import OBS_MODES
 from prosthenv.envs.transfemoral import TransfemoralWalkEnv
 from prosthenv.params import TranstibialProsthesis, build_transtibial_body
-from prosthenv.sea import SeriesElasticActuator
+from prosthenv.sea import SeriesElasticActuator, h19_motor_torques
 
 
 class TranstibialWalkEnv(TransfemoralWalkEnv):
@@ -93,9 +95,9 @@ class TranstibialWalkEnv(TransfemoralWalkEnv):
 
     def _info(self, fall: bool, terms: dict) -> dict:
         info = super()._info(fall, terms)
-        phi, tau = float(self.sim.qpos[8]), float(self._last_action[1])
-        theta_l = self.sea.theta if self.sea_enabled else phi
-        info["motor_torque_h19"] = SeriesElasticActuator.motor_torque_h19(self.device, tau, theta_l, phi)
+        fz, my = self._true_sensors[11], self._true_sensors[12]  # the prosthetic foot's load and ground moment
+        nse, tm = h19_motor_torques(self.device, float(self._last_action[1]), float(my), bool(fz > 0.0))
+        info["motor_torque_h19"], info["motor_torque_h19_nse"] = tm, nse
         if self.sea_enabled:
             info["motor_torque"] = self._motor_cmd
         return info
