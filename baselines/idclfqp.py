@@ -88,11 +88,14 @@ VARIANTS = ("nosensor", "forceest", "sensor", "ess")
 #: whole external force estimated) runs at the ``sensor`` variant's ε: it knows as much
 #: (results/STATUS.md, "Stop 21").
 DEFAULT_EPS = {"nosensor": 0.02, "forceest": 0.01, "forceest-holonomic": 0.03, "sensor": 0.01, "ess": 0.012}
-#: The control period [s] the :data:`DEFAULT_EPS` values were tuned at (200 Hz). A defaulted ε scales with
-#: the env's period, ε ∝ Δt, which keeps K_d·Δt = 2Δt/ε — the discrete loop's margin — where it was tuned.
-#: At the thesis's 166 Hz hardware rate (``TransfemoralWalkRealistic-v0``) the unscaled ``sensor`` ε = 0.01
-#: (K_d·Δt = 1.2) fell on 2 of 3 S1 seeds within 0–1 strides, as did ``forceest``; scaled (0.012) both
+#: The control period [s] the :data:`DEFAULT_EPS` values were tuned at (200 Hz). On a slower loop a defaulted ε
+#: grows with the env's period, ε ∝ Δt, which keeps K_d·Δt = 2Δt/ε — the discrete loop's margin — where it was
+#: tuned. At the thesis's 166 Hz hardware rate (``TransfemoralWalkRealistic-v0``) the unscaled ``sensor``
+#: ε = 0.01 (K_d·Δt = 1.2) fell on 2 of 3 S1 seeds within 0–1 strides, as did ``forceest``; scaled (0.012) both
 #: walked 5 of 5 × 15 strides, with the preset's sensor noise and delays too (results/STATUS.md, "Stop 24").
+#: On a faster loop ε stays at its tuned value (the continuous-time design, which a faster loop follows more
+#: closely): scaled down as well, at 1 kHz the gains 1/ε², 2/ε were 25× / 5× the tuned ones and ``sensor`` fell
+#: on S1 seed 0 in its first stride (results/STATUS.md, "Stop 33").
 EPS_TUNED_DT = 1.0 / 200.0
 NQ, NU, NL = 5, 2, 3
 NY = NQ + NU + NL + 1  # + ζ
@@ -105,7 +108,7 @@ class IDCLFQPConfig:
     variant: str = "sensor"
     #: RES-CLF ε (rate ~ 1/ε); None → the variant's default in :data:`DEFAULT_EPS`.
     eps: float | None = None
-    #: Scale ε with the control period (:meth:`eps_at`); None → True for a defaulted ε, False for a given one.
+    #: Scale ε up on a slower loop (:meth:`eps_at`); None → True for a defaulted ε, False for a given one.
     scale_eps: bool | None = None
     q_weights: tuple[float, float] = (1.0, 1.0)  # CARE Q = diag(q_y I, q_v I)
     kp: float | None = None  # ν_pd gains [1/s², 1/s]; default 1/ε², 2/ε (critically damped)
@@ -143,11 +146,11 @@ class IDCLFQPConfig:
         return not (self.measured_ground or (self.variant == "forceest" and self.estimate_ground))
 
     def eps_at(self, dt: float) -> float:
-        """ε at the control period ``dt`` [s]: ``eps · dt / EPS_TUNED_DT`` if :attr:`scale_eps`, else ``eps``
-        (see :data:`EPS_TUNED_DT`; at 200 Hz the factor is exactly 1)."""
+        """ε at the control period ``dt`` [s]: ``eps · max(dt / EPS_TUNED_DT, 1)`` if :attr:`scale_eps`, else
+        ``eps`` (see :data:`EPS_TUNED_DT`: scaled up on a loop slower than 200 Hz, never down)."""
         if dt <= 0.0:
             raise ValueError(f"control period must be > 0, got {dt}")
-        return self.eps * (dt / EPS_TUNED_DT) if self.scale_eps else self.eps
+        return self.eps * max(dt / EPS_TUNED_DT, 1.0) if self.scale_eps else self.eps
 
     def __post_init__(self) -> None:
         if self.variant not in VARIANTS:

@@ -124,20 +124,23 @@ def test_oracle_constraint_matrix_never_leaves_its_structural_sparsity_pattern()
     env.close()
 
 
-def test_default_eps_scales_with_the_control_period_and_the_sensor_variant_walks_at_the_thesis_rate():
-    """ε defaults were tuned at 200 Hz; at the thesis's 166 Hz hardware loop they scale with the period (the
-    unscaled ε = 0.01 fell in the first stride on this seed); an ε given explicitly is used as given."""
+def test_default_eps_scales_up_on_a_slower_loop_and_the_sensor_variant_walks_at_166_hz_and_1_khz():
+    """ε defaults were tuned at 200 Hz; at the thesis's 166 Hz hardware loop they grow with the period (the
+    unscaled ε = 0.01 fell in the first stride on seed 1); on a 1 kHz loop they stay as tuned (scaled down
+    to 0.002, the walk fell in the first stride on seed 0); an ε given explicitly is used as given."""
     from prosthenv.baselines.idclfqp import DEFAULT_EPS, EPS_TUNED_DT
 
     c = IDCLFQPConfig(variant="sensor")
     assert c.eps_at(EPS_TUNED_DT) == DEFAULT_EPS["sensor"]  # bitwise: the committed 200 Hz runs are unchanged
     assert c.eps_at(0.006) == pytest.approx(1.2 * DEFAULT_EPS["sensor"])
+    assert c.eps_at(0.001) == DEFAULT_EPS["sensor"]
     assert IDCLFQPConfig(variant="sensor", eps=0.01).eps_at(0.006) == 0.01
     with pytest.raises(ValueError, match="period"):
         c.eps_at(0.0)
-    r = evaluate("idclfqp-sensor", "prosthenv/TransfemoralWalk-v0", {"subject": "S1", "control_hz": 1000.0 / 6},
-                 episodes=1, strides=3, seed=1)
-    assert r["summary"]["fall_rate"] == 0.0 and r["summary"]["rmse_knee"] < 0.05
+    for rates, seed in (({"control_hz": 1000.0 / 6}, 1), ({"control_hz": 1000.0, "human_hz": 200.0}, 0)):
+        r = evaluate("idclfqp-sensor", "prosthenv/TransfemoralWalk-v0", {"subject": "S1", **rates},
+                     episodes=1, strides=3, seed=seed)
+        assert r["summary"]["fall_rate"] == 0.0 and r["summary"]["rmse_knee"] < 0.05, rates
 
 
 @pytest.mark.xfail(strict=True, reason="known gap (results/STATUS.md, stop 24): the ID-CLF-QP walker vaults over "
