@@ -55,7 +55,6 @@ class SeriesElasticActuator:
         return tau_s
 
 
-
 def h19_motor_torques(p: TranstibialProsthesis, tau_ankle: float, ground_moment: float,
                       loaded: bool) -> tuple[float, float]:
     """H19's after-the-fact motor torques ``(T_m^NSE, T_m)`` [N·m] of an ankle torque ``tau_ankle`` (eqs. 8–10).
