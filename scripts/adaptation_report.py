@@ -105,7 +105,7 @@ def _motor_table(runs: list[dict], policies: list[str]) -> list[str]:
 
 def _plot_motor(runs: list[dict], policy: str, out: str, suffix: str) -> str | None:
     """H19 Fig. 12 for our walker: T_m^NSE and T_m (H19's θ_L) of the stiff drive, and the SEA's commanded
-    motor torque, over strides 3–5 of the flat seed-0 walks."""
+    motor torque, from t = 2 s to 5 s of the flat seed-0 walks."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -263,8 +263,8 @@ def main() -> None:
     with open(os.path.join(a.out, f"rmraic_table{suffix}.md"), "w") as f:
         f.write("\n".join(lines) + "\n")
     with open(os.path.join(a.out, f"motor_torque{suffix}.md"), "w") as f:
-        f.write("Motor torque RMS / peak [N·m] after stride 1 (S1, %d seeds × %d strides; "
-                "`python scripts/adaptation_report.py`)\n\n" % (a.seeds, a.strides) + "\n".join(motor_lines) + "\n")
+        f.write(f"Motor torque RMS / peak [N·m] after stride 1 (S1, {a.seeds} seeds × {a.strides} strides; "
+                f"`{doc['command']}`)\n\n" + "\n".join(motor_lines) + "\n")
     print("\n".join(lines))
     print("\n".join(motor_lines))
     print("plots:", ", ".join(plots))
