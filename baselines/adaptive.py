@@ -41,7 +41,7 @@ body model. The estimate history is logged every ``log_every`` steps (:attr:`par
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, replace
 from typing import Any
 
 import gymnasium as gym
@@ -86,7 +86,7 @@ class AdaptiveConfig:
     accel_smoothing: float = 0.1  # low-pass of the socket acceleration estimate (ours)
     log_every: int = 10  # control steps between logged estimates
     ankle: str = "pd"  # "pd": the ankle is the `pd` baseline's PD (as A19's hardware); "law": the ankle too
-    scale_kd: bool = True  # K_d scales with the control period (:meth:`gains_at`, :data:`GAINS_TUNED_DT`)
+    kd_scaling: str = "per-step"  # how K_d follows the control period: "per-step", "faster" or "none" (:meth:`gains_at`)
 
     def __post_init__(self) -> None:
         if self.law not in LAW_NAMES:
@@ -96,37 +96,52 @@ class AdaptiveConfig:
                 raise ValueError(f"{name} gains need lam > 0, kd > 0, gamma > 0, phi >= 0; got {g}")
         if self.ankle not in ("pd", "law"):
             raise ValueError(f"ankle must be 'pd' or 'law', got {self.ankle!r}")
+        if self.kd_scaling not in KD_SCALINGS:
+            raise ValueError(f"kd_scaling must be one of {KD_SCALINGS}, got {self.kd_scaling!r}")
         if self.law in ("rsac", "rsc") and (self.stance.phi <= 0 or self.swing.phi <= 0):
             raise ValueError(f"{self.law} needs a boundary layer phi > 0 in both domains")
 
     def gains_at(self, dt: float) -> dict[bool, DomainGains]:
-        """Per-domain gains at the control period ``dt`` [s], keyed by ``stance``: K_d · GAINS_TUNED_DT / dt
-        if :attr:`scale_kd` (exactly the tabled gains at 200 Hz), so that K_d·Δt/J, the knee loop's
-        per-step damping, is the one tuned (:data:`GAINS_TUNED_DT`)."""
+        """Per-domain gains at the control period ``dt`` [s], keyed by ``stance`` (exactly the tabled gains at
+        200 Hz, :data:`GAINS_TUNED_DT`). :attr:`kd_scaling` "per-step": K_d · GAINS_TUNED_DT / dt on any loop,
+        so that K_d·Δt/J, the knee loop's per-step damping, is the one tuned; "faster": the same on a loop
+        faster than 200 Hz only (K_d as tabled on a slower one); "none": K_d as tabled."""
         if dt <= 0.0:
             raise ValueError(f"control period must be > 0, got {dt}")
-        if not self.scale_kd:
-            return {True: self.stance, False: self.swing}
         r = GAINS_TUNED_DT / dt
+        if self.kd_scaling == "none" or (self.kd_scaling == "faster" and r <= 1.0):
+            return {True: self.stance, False: self.swing}
         return {stance: replace(g, kd=g.kd * r) for stance, g in ((True, self.stance), (False, self.swing))}
+
+    def phase_rate_smoothing_at(self, dt: float) -> float:
+        """``DesiredJoints``' phase-rate low-pass gain per control step at the period ``dt`` [s]: 0.2 (its
+        default, tuned at 200 Hz) on a loop as slow as 200 Hz or slower, 0.2 · Δt / Δt₀ on a faster one, so the
+        low-pass keeps its ≈ 22 ms time constant and the swing-start q̈_d pulse its size (unscaled, a 1 kHz
+        loop makes that pulse ≈ 17 × larger: results/STATUS.md "Stop 32", "Stop 34")."""
+        return PHASE_RATE_SMOOTHING * min(dt / GAINS_TUNED_DT, 1.0)
 
 
 LAW_NAMES = ("adc", "rsac", "aic", "rsc", "rpc")
+KD_SCALINGS = ("per-step", "faster", "none")
+PHASE_RATE_SMOOTHING = 0.2  # DesiredJoints' phase-rate low-pass per 5 ms control step (its default)
 
 GAINS_TUNED_DT = 1.0 / 200.0
 """Control period the gains below were tuned at (Table II's and our re-tunes). There the knee loop's
 per-step damping K_d·Δt/J is close to the discrete-time limit: at the thesis's 166 Hz the same K_d makes
 the knee torque alternate sign from step to step. High-frequency knee torque, ``python scripts/rate_probe.py
 --loop ideal --control-hz 166.667 --seeds 0-1 --strides 3``: ``aic`` 40 N·m and ``rsac`` 45 N·m (200 Hz:
-5 and 6), and ``aic`` falls on 3 of 3 training seeds even with ideal sensors. ``scale_kd`` multiplies K_d
-by Δt₀/Δt (at 200 Hz exactly 1; Λ, γ, φ kept — scaling Λ as well tracked worse and fell more): ``aic`` 15,
+5 and 6), and ``aic`` falls on 3 of 3 training seeds even with ideal sensors. ``kd_scaling="per-step"`` multiplies
+K_d by Δt₀/Δt (at 200 Hz exactly 1; Λ, γ, φ kept — scaling Λ as well tracked worse and fell more): ``aic`` 15,
 ``rsac`` 10 N·m. On ``TransfemoralWalkRealistic-v0`` (166 Hz, the thesis's sensors), S1 training seeds
 100–114 × 30 strides, falls without / with it: ``aic`` 14 / 2, ``rsac`` 10 / 4, ``adc`` 2 / 2. Two laws keep
 their K_d because it is not where their chatter comes from, which is the same at 200 Hz: ``rsc``, whose
 saturated feedback K_d·sat(s/φ) is bounded at any rate (17–23 N·m at 166 and 200 Hz, scaled or not; falls
 0 / 1, and scaled it tracked worse: knee 0.040 against 0.029 rad), and ``rpc``, whose high-frequency
 torque is its switching term (27 N·m at 200 Hz, and at 166 Hz scaled or not; falls 10 / 3 over 30 strides
-but 6 / 6 of 8 over 100; ``results/STATUS.md``, stop 25)."""
+but 6 / 6 of 8 over 100; ``results/STATUS.md``, stop 25). On a *faster* loop ``rpc`` needs the scaled K_d
+(``kd_scaling="faster"``) and ``rsc`` must keep its own (``"none"``): 1 kHz device loop, human at 200 Hz, S1
+training seeds 100–104 × 20 strides, falls tabled / scaled: ``rpc`` 4 / 0, ``rsc`` 0 / 3 (with the scaled
+phase-rate low-pass, :meth:`AdaptiveConfig.phase_rate_smoothing_at`; results/STATUS.md "Stop 34")."""
 
 STANCE_GAMMA = 1000.0
 """Re-tuned stance γ of ADC / RSAC / AIC (Table II: 0.01 / 0.1 / 0.1; now equal to the published swing
@@ -163,8 +178,8 @@ LAWS: dict[str, AdaptiveConfig] = {
     "rsac": AdaptiveConfig("rsac", DomainGains(40.0, 100.0, RSAC_STANCE_GAMMA, 2.0), DomainGains(40.0, 100.0, 1000.0, 2.0)),
     "aic": AdaptiveConfig("aic", DomainGains(30.0, 40.0, AIC_STANCE_GAMMA), DomainGains(30.0, 40.0, AIC_SWING_GAMMA)),
     "rsc": AdaptiveConfig("rsc", DomainGains(50.0, 50.0, math.inf, 0.5), DomainGains(30.0, 30.0, math.inf, 0.5),
-                          scale_kd=False),
-    "rpc": AdaptiveConfig("rpc", DomainGains(30.0, 40.0), DomainGains(10.0, 20.0), scale_kd=False),
+                          kd_scaling="none"),
+    "rpc": AdaptiveConfig("rpc", DomainGains(30.0, 40.0), DomainGains(10.0, 20.0), kd_scaling="faster"),
 }
 
 
@@ -217,7 +232,8 @@ class AdaptivePolicy:
         names = ("knee_angle", "ankle_angle", "knee_velocity", "ankle_velocity", "imu_pitch", "imu_pitch_rate",
                  "imu_acc_x", "imu_acc_z", "domain")
         self._i = {n: index(n, mode) for n in names}
-        self.desired = DesiredJoints(GaitReference(u.controller_body_model), self.dt, mode)
+        self.desired = DesiredJoints(GaitReference(u.controller_body_model), self.dt, mode,
+                                     smoothing=config.phase_rate_smoothing_at(self.dt))
         self.u_max = np.asarray(env.action_space.high, dtype=float)
         pd = PDConfig()
         self._pd_gains = {True: (pd.kp_stance[1], pd.kd_stance[1]), False: (pd.kp_swing[1], pd.kd_swing[1])}

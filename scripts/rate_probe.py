@@ -19,7 +19,7 @@ sensors), or ``sensors:GROUP`` (200 Hz, only that sensor group of the realistic 
 ``stance`` / ``swing`` take dicts of :class:`DomainGains` fields).
 
     python scripts/rate_probe.py --policy aic --loop realistic --seeds 100-114 --strides 30
-    python scripts/rate_probe.py --policy aic --loop realistic --seeds 100-114 --strides 30 --config '{"scale_kd": false}'
+    python scripts/rate_probe.py --policy aic --loop realistic --seeds 100-114 --strides 30 --config '{"kd_scaling": "none"}'
     python scripts/rate_probe.py --policy rsac --loop ideal --control-hz 166.667 --seeds 0-1 --strides 3
 """
 

@@ -82,12 +82,18 @@ def test_kd_scales_with_the_control_period_so_the_knee_does_not_chatter_at_the_t
     assert c.gains_at(0.006)[False].lam == c.swing.lam
     for kept in ("rsc", "rpc"):  # saturated feedback / switching term: K_d is not their chatter
         assert LAWS[kept].gains_at(0.006)[True] == LAWS[kept].stance
+    assert LAWS["rpc"].gains_at(0.001)[False].kd == pytest.approx(LAWS["rpc"].swing.kd * 5)  # faster loop: scaled
+    assert LAWS["rsc"].gains_at(0.001)[True] == LAWS["rsc"].stance
+    assert c.gains_at(0.001)[True].kd == pytest.approx(c.stance.kd * 5)
+    # the reference's phase-rate low-pass: the default 0.2 at 200 Hz and slower, scaled down on a faster loop
+    assert c.phase_rate_smoothing_at(GAINS_TUNED_DT) == 0.2 and c.phase_rate_smoothing_at(0.006) == 0.2
+    assert c.phase_rate_smoothing_at(0.001) == pytest.approx(0.04)
     with pytest.raises(ValueError, match="period"):
         c.gains_at(0.0)
     env = make_env(subject="S1", control_hz=1000.0 / 6, max_strides=3)
     r = LAWS["rsac"]
     scaled = _knee_torque_chatter(env, AdaptivePolicy(env, r), seed=0)
-    unscaled = _knee_torque_chatter(env, AdaptivePolicy(env, replace(r, scale_kd=False)), seed=0)
+    unscaled = _knee_torque_chatter(env, AdaptivePolicy(env, replace(r, kd_scaling="none")), seed=0)
     assert scaled < 20.0 < unscaled
 
 
@@ -96,6 +102,8 @@ def test_bad_adaptive_configs_are_rejected():
         AdaptiveConfig("mrac", DomainGains(1, 1), DomainGains(1, 1))
     with pytest.raises(ValueError, match="boundary layer"):
         AdaptiveConfig("rsc", DomainGains(1, 1, math.inf, 0.0), DomainGains(1, 1, math.inf, 0.5))
+    with pytest.raises(ValueError, match="kd_scaling must be one of"):
+        AdaptiveConfig("adc", DomainGains(1, 1), DomainGains(1, 1), kd_scaling="always")
     with pytest.raises(ValueError, match="lam > 0"):
         AdaptiveConfig("adc", DomainGains(-1, 1), DomainGains(1, 1))
 

@@ -167,7 +167,7 @@ def test_rate_probe_script_shows_the_unscaled_knee_chattering_at_the_thesis_rate
         assert r.stdout.startswith("seed 0: walked 2") and "falls 0/1" in r.stdout
         return float(r.stdout.rsplit("median hf ", 1)[1].split()[0])
 
-    assert median_hf() < median_hf("--config", '{"scale_kd": false}')
+    assert median_hf() < median_hf("--config", '{"kd_scaling": "none"}')
 
 
 def test_phase_consistency_script_compares_device_and_geometric_phase():
