@@ -11,6 +11,7 @@ from prosthenv.baselines import AdaptiveConfig, AdaptivePolicy, make_policy
 from prosthenv.baselines.adaptive import (GAINS_TUNED_DT, LAW_NAMES, LAWS, DomainGains, SlotineLiRegressor,
                                          true_parameters)
 from prosthenv.evaluate import evaluate
+from prosthenv.evaluate import run_episode as evaluate_policy
 from prosthenv.model.pinocchio_model import prosthesis_model
 from prosthenv.params import build_body, make_subject
 
@@ -95,6 +96,15 @@ def test_kd_scales_with_the_control_period_so_the_knee_does_not_chatter_at_the_t
     scaled = _knee_torque_chatter(env, AdaptivePolicy(env, r), seed=0)
     unscaled = _knee_torque_chatter(env, AdaptivePolicy(env, replace(r, kd_scaling="none")), seed=0)
     assert scaled < 20.0 < unscaled
+
+
+def test_rpc_walks_a_1khz_device_loop_because_its_kd_scales_there(make_env):
+    """On a loop faster than 200 Hz ``rpc``'s K_d scales with 1/Δt (``kd_scaling="faster"``): with its tabled K_d
+    it fell on seed 0 at stride 6 of a 1 kHz loop (human at 200 Hz; results/STATUS.md "Stop 34")."""
+    env = make_env(subject="S1", control_hz=1000.0, human_hz=200.0, max_strides=8)
+    for scaling, falls in (("faster", False), ("none", True)):
+        doc = evaluate_policy(env, AdaptivePolicy(env, replace(LAWS["rpc"], kd_scaling=scaling)), seed=0)
+        assert doc["fell"] is falls, (scaling, doc["strides"])
 
 
 def test_bad_adaptive_configs_are_rejected():
