@@ -10,8 +10,7 @@ import pytest
 from prosthenv.baselines import AdaptiveConfig, AdaptivePolicy, make_policy
 from prosthenv.baselines.adaptive import (GAINS_TUNED_DT, LAW_NAMES, LAWS, DomainGains, SlotineLiRegressor,
                                          true_parameters)
-from prosthenv.evaluate import evaluate
-from prosthenv.evaluate import run_episode as evaluate_policy
+from prosthenv.evaluate import evaluate, run_episode
 from prosthenv.model.pinocchio_model import prosthesis_model
 from prosthenv.params import build_body, make_subject
 
@@ -103,7 +102,7 @@ def test_rpc_walks_a_1khz_device_loop_because_its_kd_scales_there(make_env):
     it fell on seed 0 at stride 6 of a 1 kHz loop (human at 200 Hz; results/STATUS.md "Stop 34")."""
     env = make_env(subject="S1", control_hz=1000.0, human_hz=200.0, max_strides=8)
     for scaling, falls in (("faster", False), ("none", True)):
-        doc = evaluate_policy(env, AdaptivePolicy(env, replace(LAWS["rpc"], kd_scaling=scaling)), seed=0)
+        doc = run_episode(env, AdaptivePolicy(env, replace(LAWS["rpc"], kd_scaling=scaling)), seed=0)
         assert doc["fell"] is falls, (scaling, doc["strides"])
 
 
@@ -138,8 +137,6 @@ def test_vi_runs_with_the_published_parameters(make_env):
 def test_vi_tuned_walks_where_the_published_vi_falls(make_env):
     """The re-tuned variable-impedance knee (``vi-tuned``, tuned on training seeds 100–107) walks S1's
     benchmark seed 0 for 8 strides; the published numbers fall within two."""
-    from prosthenv.evaluate import run_episode
-
     env = make_env(subject="S1", max_strides=8)
     tuned = run_episode(env, make_policy("vi-tuned", env), 0)
     published = run_episode(env, make_policy("vi", env), 0)
