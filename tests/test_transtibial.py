@@ -55,6 +55,29 @@ def test_sea_spring_law_and_motor_dynamics():
     assert sea.spring_torque(0.0) == pytest.approx(p.sea_efficiency * p.sea_ratio * 0.5, rel=1e-3)
 
 
+def test_sea_probe_lqr_torque_loop_settles_a_spring_torque_step():
+    """``scripts/sea_rendering_probe.py``'s ``LQRTorqueLoop`` (a diagnostic): with the ankle held, a commanded
+    −50 N·m spring moment settles within 1 N·m, and at rest the motor carries τ*/(η N) — a series spring does not
+    lower the static motor torque."""
+    import importlib.util
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parents[1] / "scripts" / "sea_rendering_probe.py"
+    spec = importlib.util.spec_from_file_location("sea_rendering_probe", path)
+    probe = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(probe)
+    p = TranstibialProsthesis()
+    sea = SeriesElasticActuator(p)
+    sea.reset(0.0)
+    loop = probe.LQRTorqueLoop(p, 0.005, 0, 1)
+    for _ in range(40):  # 200 ms at 200 Hz, five 1 ms motor steps per command (the env's physics rate)
+        u = float(np.clip(loop(-50.0, 0.0, 0.0, np.array([sea.theta, sea.omega])), -1.58, 1.58))
+        for _ in range(5):
+            sea.step(u, 0.0, 0.001)
+    assert sea.spring_torque(0.0) == pytest.approx(-50.0, abs=1.0)
+    assert u == pytest.approx(-50.0 / (p.sea_efficiency * p.sea_ratio), rel=0.02)
+
+
 def test_h19_after_the_fact_motor_torque_cuts_the_stance_torque_only_through_its_theta_l_estimate():
     """H19 eqs. 8–10 with their θ_L estimate (spring moment = ground moment in stance): in swing T_m is the
     stiff drive's τ/(η N); in stance (τ + τ_ext)/(η N). On a walk, where the loaded foot is nearly in moment
