@@ -16,7 +16,8 @@ sampled spring–motor model (``--lqr-q``, ``--lqr-qr`` its weights).
     python scripts/sea_rendering_probe.py --sea --direct-stance --seeds 4
     python scripts/sea_rendering_probe.py --sea --direct-stance --inner lqr --seeds 8 --strides 20
 
-Nothing in the package imports it, and no benchmark number comes from it (results/STATUS.md "Stop 33").
+Nothing in the package imports it, and no benchmark number comes from it (results/STATUS.md "Stop 33",
+"Stop 34").
 """
 
 from __future__ import annotations
@@ -89,7 +90,6 @@ def run(task: tuple) -> dict:
     import prosthenv  # noqa: F401
     from prosthenv.baselines.pushoff import StanceSprings
     from prosthenv.baselines.rmraic import RMRAIC_PUSHOFF, RMRAICPolicy
-
     from prosthenv.envs.observation import index
 
     seed, sea, direct, kp, kd, hz, strides, device, inner_kind, lqr = task

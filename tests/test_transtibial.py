@@ -70,8 +70,9 @@ def test_sea_probe_lqr_torque_loop_settles_a_spring_torque_step():
     sea = SeriesElasticActuator(p)
     sea.reset(0.0)
     loop = probe.LQRTorqueLoop(p, 0.005, 0, 1)
+    limit = p.motor_torque_limit
     for _ in range(40):  # 200 ms at 200 Hz, five 1 ms motor steps per command (the env's physics rate)
-        u = float(np.clip(loop(-50.0, 0.0, 0.0, np.array([sea.theta, sea.omega])), -1.58, 1.58))
+        u = float(np.clip(loop(-50.0, 0.0, 0.0, np.array([sea.theta, sea.omega])), -limit, limit))
         for _ in range(5):
             sea.step(u, 0.0, 0.001)
     assert sea.spring_torque(0.0) == pytest.approx(-50.0, abs=1.0)
