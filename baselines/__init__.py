@@ -74,7 +74,8 @@ POLICY_ENV_KWARGS: dict[str, dict] = {"idclfqp-oracle": {"obs_mode": "full"}, "p
 TRANSTIBIAL_ENV = "prosthenv/TranstibialWalk-v0"
 ACTUATIONS = ("knee_ankle", "ankle", "sea_motor")
 """What an env's action commands: transfemoral knee + ankle torques, a transtibial ankle torque, or the
-transtibial series-elastic actuator's motor torque (``sea=True``)."""
+transtibial series-elastic actuator's motor torque (``sea=True``; with ``sea_command="torque"`` the action is
+the ankle's spring-torque command, an "ankle" actuation: the device's own loop drives the motor)."""
 #: The actuations a policy can command; unlisted policies command the transfemoral knee + ankle.
 POLICY_ACTUATION: dict[str, tuple[str, ...]] = {
     "passive": ACTUATIONS, "pd": ("knee_ankle", "ankle"),
@@ -102,7 +103,8 @@ def actuation(env_id: str, env_kwargs: dict | None = None) -> str:
     """The actuation (:data:`ACTUATIONS`) of ``env_id`` made with ``env_kwargs``."""
     if env_id != TRANSTIBIAL_ENV:
         return "knee_ankle"
-    return "sea_motor" if (env_kwargs or {}).get("sea") else "ankle"
+    kw = env_kwargs or {}
+    return "sea_motor" if kw.get("sea") and kw.get("sea_command", "motor") == "motor" else "ankle"
 
 
 def supports(policy: str, env_id: str, env_kwargs: dict | None = None) -> bool:

@@ -53,9 +53,11 @@ reference adaptive control, so H19's tracking claim is measured against that mod
 ``rmraic-pushoff-mode`` (:data:`RMRAIC_PUSHOFF_MODE`) takes ``pushoff-mode``'s springs instead (uphill: θ_1 + α
 and a stronger push-off; ``obs_mode="intent"``, so no SEA); on level ground it equals ``rmraic-pushoff``.
 
-With the SEA (``sea=True``) the law's ankle torque is the spring-moment command of an inner motor loop
-(:class:`SEAInnerLoop`): ``θ_L* = φ + atan(τ*/(K_s r²))`` (eq. 7 inverted), ``T_m = (τ* + k_p(θ_L* − θ_L)
-+ k_d(φ̇ − θ̇_L)) / (η N)`` — the motor position loop drives the spring deflection.
+With the SEA and the motor-torque action (``sea=True``) the law's ankle torque is the spring-moment command of
+an inner motor loop (:class:`SEAInnerLoop`): ``θ_L* = φ + atan(τ*/(K_s r²))`` (eq. 7 inverted), ``T_m = (τ* + k_p(θ_L* − θ_L)
++ k_d(φ̇ − θ̇_L)) / (η N)`` — the motor position loop drives the spring deflection. With
+``sea_command="torque"`` the law's torque is the action and the device's loop
+(:class:`prosthenv.sea.SpringTorqueLoop`) renders it.
 
 At another control rate the law runs unchanged, except that the phase-rate low-pass of the reference
 (:class:`prosthenv.baselines.desired.DesiredJoints`) is scaled with the control period
@@ -82,6 +84,7 @@ from prosthenv.baselines.pushoff import PUSHOFF, PUSHOFF_MODE, PushOffConfig, St
 from prosthenv.envs.observation import index
 from prosthenv.model.pinocchio_model import transtibial_prosthesis_model
 from prosthenv.reference import GaitReference
+from prosthenv.sea import spring_deflection
 
 ANKLE_JOINT = 4  # Pinocchio joint id of the ankle in the transtibial prosthesis model
 SMOOTHING_PERIOD = 0.005  # [s] the control period ``RMRAICConfig.phase_rate_smoothing`` is given for
@@ -154,7 +157,7 @@ class SEAInnerLoop:
 
     def __call__(self, tau: float, phi: float, phi_dot: float, o: np.ndarray) -> float:
         p, c = self.p, self.c
-        theta_cmd = phi + math.atan(tau / p.sea_stiffness(tau))  # the deflection has τ's sign
+        theta_cmd = phi + spring_deflection(p, tau)
         theta, omega = o[self._i[0]], o[self._i[1]]
         return (tau + c.sea_kp * (theta_cmd - theta) + c.sea_kd * (phi_dot - omega)) / (p.sea_efficiency * p.sea_ratio)
 

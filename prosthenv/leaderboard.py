@@ -50,6 +50,8 @@ TRANSTIBIAL_CONDITIONS = {
     "tt-flat-S1": {"env_id": _TT, "env_kwargs": {"subject": "S1"}},
     "tt-sine-S1": {"env_id": _TT, "env_kwargs": {"subject": "S1", "terrain": "heidarzadeh"}},
     "tt-sea-S1": {"env_id": _TT, "env_kwargs": {"subject": "S1", "sea": True}},
+    # the same device with its own spring-torque loop: the action is the ankle torque (any ankle controller)
+    "tt-sea-torque-S1": {"env_id": _TT, "env_kwargs": {"subject": "S1", "sea": True, "sea_command": "torque"}},
     "tt-flat-S2": {"env_id": _TT, "env_kwargs": {"subject": "S2"}},
     "tt-sine-S2": {"env_id": _TT, "env_kwargs": {"subject": "S2", "terrain": "heidarzadeh"}},
     # the thesis's hardware loop (as TransfemoralWalkRealistic-v0): 166 Hz control, its sensors
@@ -64,10 +66,11 @@ SUITES: dict[str, dict[str, Any]] = {
               "description": "flat ground, S1 and S2, 3 episodes of at most 20 strides (about two and a half minutes on 2 cores)"},
     "full": {"version": 2, "episodes": 5, "seed": 0, "strides": 100, "conditions": FLAT_CONDITIONS,
              "description": "flat ground, S1 and S2, 5 episodes of at most 100 strides (the reference leaderboard)"},
-    "transtibial": {"version": 3, "stem": "leaderboard_transtibial", "episodes": 5, "seed": 0, "strides": 20,
+    "transtibial": {"version": 4, "stem": "leaderboard_transtibial", "episodes": 5, "seed": 0, "strides": 20,
                     "conditions": TRANSTIBIAL_CONDITIONS,
                     "description": "TranstibialWalk-v0 (powered ankle, Heidarzadeh et al. 2019): S1 on flat ground, "
-                                   "the 0.04 sin(2x) profile and flat with the series-elastic actuator; S2 flat and "
+                                   "the 0.04 sin(2x) profile and flat with the series-elastic actuator (the motor torque as the "
+                                   "action, and the ankle torque through the device's spring-torque loop); S2 flat and "
                                    "sine; S1 sine on the thesis's hardware loop (166 Hz, its sensors); S1 on a +3° "
                                    "ramp; 5 episodes of at most 20 strides"},
     "realistic": {"version": 1, "stem": "leaderboard_realistic", "episodes": 5, "seed": 0, "strides": 100,

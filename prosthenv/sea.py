@@ -20,11 +20,18 @@ H19 itself did not put the SEA in the loop. It computed the motor torque after t
 (Sec. 4.2), which :func:`h19_motor_torques` reproduces. Under that estimate the stance motor torque is
 ``(τ_ankle + τ_ext) / (η N)``, i.e. only what the foot's own dynamics leave of the ankle torque: the
 "cut" of their Fig. 12 comes from the estimate, not from the springs (results/STATUS.md "Stop 33").
+
+:class:`SpringTorqueLoop` is the device's own spring-torque loop (ours; H19 has none): with the env kwarg
+``sea_command="torque"`` the action is the ankle (spring) torque τ* and this loop, run at the control rate
+like an SEA prosthesis's firmware, turns it into the motor torque (results/STATUS.md "Stop 34", "Stop 35").
 """
 
 from __future__ import annotations
 
 import math
+
+import numpy as np
+from scipy.linalg import expm, solve_discrete_are
 
 from prosthenv.params import TranstibialProsthesis
 
@@ -53,6 +60,91 @@ class SeriesElasticActuator:
         self.omega += acc * dt
         self.theta += self.omega * dt
         return tau_s
+
+
+def spring_deflection(p: TranstibialProsthesis, tau: float) -> float:
+    """The deflection θ_L − φ [rad] at which the springs carry ``tau`` [N·m] (eq. 7 inverted; the deflection
+    has τ's sign, so τ's sign picks the spring)."""
+    return math.atan(tau / p.sea_stiffness(tau))
+
+
+class SpringTorqueLoop:
+    """Spring-torque command τ* → motor torque T_m, designed on the sampled spring–motor model (ours).
+
+    State: the deflection ``d = θ_L − φ`` and its rate ``r = θ̇_L − φ̇``. With the ankle angle φ a measured input
+    (the foot on the ground), the load-side motor equation (``J θ̈_L = η N T_m − K_s d − b θ̇_L``, the module doc)
+    is ``ḋ = r``, ``J ṙ = u − K_s d − b r − b φ̇ − J φ̈`` with ``u = η N T_m``. It is discretised exactly for the
+    zero-order hold of one control period ``dt``, one model per spring (K_F r², K_E r²), and a discrete LQR with
+    weights ``q K_s²`` on d (the torque error squared, q per (N·m)²), ``q_r`` on r and 1 on u gives the gain k.
+    The reference is ``d* = atan(τ̄ / K_s)``, ``r* = ρ / K_s``, with K_s the spring of τ*'s sign (the one whose
+    gain k is used), ρ the rate of τ* (a backward difference clipped to ±``rate_max``, low-passed with
+    ``rate_smoothing`` per step) and τ̄ = τ* + ρ dt/2 (the middle of the hold):
+
+        u = τ̄ + b (r* + φ̇) − k · (d − d*, r − r*),   T_m = u / (η N)
+
+    φ̈ is left to the feedback. At rest T_m = τ*/(η N): a series spring does not lower the static motor torque.
+    The weights (q = 0.3, q_r = 100) were chosen with ``scripts/sea_rendering_probe.py --direct-stance`` on
+    training seeds: ``pushoff``'s springs rendered to 0.017 rad RMS in stance (results/STATUS.md "Stop 34").
+    (Taking K_s of τ̄'s sign instead, which differs only near τ* = 0, made that probe fall 3 / 8 instead of 0 / 8.)
+
+    That model needs the foot on the ground. A free foot (0.008 kg·m² against the motor's 0.1) makes the springs
+    a 54–77 Hz mode, ``ω² = K_s (1/J + 1/I_foot)``, that a 200 Hz loop cannot shape. So while the foot is
+    unloaded (``loaded=False``: the insole's vertical force under ``load_threshold``) the motor drives the foot as
+    a stiff drive would — swing torques barely deflect the springs — with the deflection rate damped:
+
+        T_m = (τ* + k_d,free (φ̇ − θ̇_L)) / (η N),   k_d,free = ``free_kd``
+
+    Training seeds 100–109 × 20 strides, S1 flat (results/STATUS.md "Stop 35"): ``pushoff`` fell 4 / 10 with the
+    LQR loop in swing too, 1 / 10 with this; ``pd`` 9 / 10 and 7 / 10.
+    """
+
+    def __init__(self, p: TranstibialProsthesis, dt: float, q: float = 0.3, qr: float = 100.0,
+                 rate_max: float = 2000.0, rate_smoothing: float = 0.3, free_kd: float = 20.0,
+                 load_threshold: float = 20.0) -> None:
+        if not dt > 0.0:
+            raise ValueError(f"SpringTorqueLoop needs a control period dt > 0, got {dt}")
+        if not (q > 0.0 and qr >= 0.0 and rate_max >= 0.0 and 0.0 <= rate_smoothing <= 1.0):
+            raise ValueError(f"SpringTorqueLoop needs q > 0, q_r >= 0, rate_max >= 0 and rate_smoothing in [0, 1]; "
+                             f"got q {q}, q_r {qr}, rate_max {rate_max}, rate_smoothing {rate_smoothing}")
+        self.p, self.dt = p, dt
+        self.rate_max, self.rate_smoothing = rate_max, rate_smoothing
+        self.free_kd, self.load_threshold = free_kd, load_threshold
+        j, b = p.sea_inertia, p.sea_damping
+        self.gains: dict[float, np.ndarray] = {}
+        for sign in (1.0, -1.0):
+            ks = p.sea_stiffness(sign)
+            m = np.zeros((3, 3))
+            m[:2, :2] = [[0.0, 1.0], [-ks / j, -b / j]]
+            m[1, 2] = 1.0 / j
+            e = expm(m * dt)
+            a, bd = e[:2, :2], e[:2, 2:]
+            pm = solve_discrete_are(a, bd, np.diag([q * ks**2, qr]), np.eye(1))
+            self.gains[sign] = np.linalg.solve(np.eye(1) + bd.T @ pm @ bd, bd.T @ pm @ a).ravel()
+        self.reset()
+
+    def reset(self) -> None:
+        self._tau: float | None = None
+        self._rate = 0.0
+
+    def __call__(self, tau: float, phi: float, phi_dot: float, theta: float, omega: float,
+                 foot_load: float = math.inf) -> float:
+        """Motor torque [N·m] for the spring-torque command ``tau`` at ankle state (φ, φ̇), load-side motor
+        state (θ_L, θ̇_L) and the insole's vertical force ``foot_load`` [N] (default: loaded); not clipped."""
+        p = self.p
+        if foot_load < self.load_threshold:  # a free foot: stiff-drive command, spring mode damped
+            self.reset()
+            return (tau + self.free_kd * (phi_dot - omega)) / (p.sea_efficiency * p.sea_ratio)
+        if self._tau is None:
+            self._tau = tau
+        rate = min(max((tau - self._tau) / self.dt, -self.rate_max), self.rate_max)
+        self._rate += self.rate_smoothing * (rate - self._rate)
+        self._tau = tau
+        tau_mid = tau + 0.5 * self.dt * self._rate
+        ks = p.sea_stiffness(tau)
+        d_star, r_star = math.atan(tau_mid / ks), self._rate / ks
+        k = self.gains[1.0 if tau >= 0.0 else -1.0]
+        u = tau_mid + p.sea_damping * (r_star + phi_dot) - k[0] * (theta - phi - d_star) - k[1] * (omega - phi_dot - r_star)
+        return u / (p.sea_efficiency * p.sea_ratio)
 
 
 def h19_motor_torques(p: TranstibialProsthesis, tau_ankle: float, ground_moment: float,

@@ -10,78 +10,24 @@ measures how well the actuator renders that impedance, with no adaptive law in t
 ``--control-hz`` the device rate (the human stays at 200 Hz). ``--device KEY=VALUE`` overrides a field of
 :class:`prosthenv.params.TranstibialProsthesis` in this process only (e.g. ``sea_inertia=0.03``, the motor's
 load-side inertia, an assumption of ours): a sensitivity probe of the actuator, not a benchmark setting.
-``--inner lqr`` replaces the policy's inner loop by :class:`LQRTorqueLoop`, a spring-torque loop designed on the
-sampled spring–motor model (``--lqr-q``, ``--lqr-qr`` its weights).
+``--inner lqr`` replaces the policy's inner loop by :class:`prosthenv.sea.SpringTorqueLoop`, the device's
+spring-torque loop designed on the sampled spring–motor model (``--lqr-q``, ``--lqr-qr`` its weights; the env's
+``sea_command="torque"`` runs the same loop with the defaults).
 
     python scripts/sea_rendering_probe.py --sea --direct-stance --seeds 4
     python scripts/sea_rendering_probe.py --sea --direct-stance --inner lqr --seeds 8 --strides 20
 
 Nothing in the package imports it, and no benchmark number comes from it (results/STATUS.md "Stop 33",
-"Stop 34").
+"Stop 34", "Stop 35").
 """
 
 from __future__ import annotations
 
 import argparse
 import dataclasses
-import math
 from multiprocessing import Pool
 
 import numpy as np
-
-
-class LQRTorqueLoop:
-    """Spring-moment command τ* → SEA motor torque, designed for the spring–motor mode (ours, a diagnostic).
-
-    State: the spring deflection ``d = θ_L − φ`` and its rate ``r = θ̇_L − φ̇``; with the ankle angle φ taken
-    as a measured input, the load-side motor equation (:mod:`prosthenv.sea`, ``J θ̈_L = η N T_m − K_s d − b θ̇_L``)
-    is ``ḋ = r``, ``J ṙ = u − K_s d − b r − b φ̇ − J φ̈`` with ``u = η N T_m``. It is discretised exactly for the
-    zero-order hold of one control period (one model per spring, K_F r² and K_E r²), and a discrete LQR with
-    weights ``q K_s²`` on d (the torque error squared, q per (N·m)²), ``q_r`` on r and 1 on u gives the gain k.
-    The reference is ``d* = atan(τ̄/K_s)``, ``r* = ρ/K_s``, with ρ the rate of τ* (a backward difference,
-    clipped to ±``rate_max`` and low-passed with ``rate_smoothing``) and τ̄ = τ* + ρ Δt/2 (the hold's middle):
-
-        u = τ̄ + b (r* + φ̇) − k · (d − d*, r − r*)
-
-    φ̈ is left to the feedback (it is not measured).
-    """
-
-    def __init__(self, device, dt: float, i_theta: int, i_omega: int, q: float = 0.3, qr: float = 100.0,
-                 rate_max: float = 2000.0, rate_smoothing: float = 0.3) -> None:
-        from scipy.linalg import expm, solve_discrete_are
-
-        self.p, self.dt, self._i = device, dt, (i_theta, i_omega)
-        self.rate_max, self.rate_smoothing = rate_max, rate_smoothing
-        j, b = device.sea_inertia, device.sea_damping
-        self.gains = {}
-        for sign in (1.0, -1.0):
-            ks = device.sea_stiffness(sign)
-            m = np.zeros((3, 3))
-            m[:2, :2] = [[0.0, 1.0], [-ks / j, -b / j]]
-            m[1, 2] = 1.0 / j
-            e = expm(m * dt)
-            a, bd = e[:2, :2], e[:2, 2:]
-            pm = solve_discrete_are(a, bd, np.diag([q * ks**2, qr]), np.eye(1))
-            self.gains[sign] = np.linalg.solve(np.eye(1) + bd.T @ pm @ bd, bd.T @ pm @ a).ravel()
-        self.reset()
-
-    def reset(self) -> None:
-        self._tau, self._rate = None, 0.0
-
-    def __call__(self, tau: float, phi: float, phi_dot: float, o: np.ndarray) -> float:
-        p = self.p
-        if self._tau is None:
-            self._tau = tau
-        rate = float(np.clip((tau - self._tau) / self.dt, -self.rate_max, self.rate_max))
-        self._rate += self.rate_smoothing * (rate - self._rate)
-        self._tau = tau
-        tau_mid = tau + 0.5 * self.dt * self._rate
-        ks = p.sea_stiffness(tau)
-        d_star, r_star = math.atan(tau_mid / ks), self._rate / ks
-        k = self.gains[1.0 if tau >= 0.0 else -1.0]
-        d, r = o[self._i[0]] - phi, o[self._i[1]] - phi_dot
-        u = tau_mid + p.sea_damping * (r_star + phi_dot) - k[0] * (d - d_star) - k[1] * (r - r_star)
-        return u / (p.sea_efficiency * p.sea_ratio)
 
 
 def run(task: tuple) -> dict:
@@ -91,6 +37,7 @@ def run(task: tuple) -> dict:
     from prosthenv.baselines.pushoff import StanceSprings
     from prosthenv.baselines.rmraic import RMRAIC_PUSHOFF, RMRAICPolicy
     from prosthenv.envs.observation import index
+    from prosthenv.sea import SpringTorqueLoop
 
     seed, sea, direct, kp, kd, hz, strides, device, inner_kind, lqr = task
     if device:
@@ -104,11 +51,18 @@ def run(task: tuple) -> dict:
     pol = RMRAICPolicy(env, cfg)
     springs = StanceSprings(cfg.pushoff, env.unwrapped.obs_mode)
     i_dom = pol._i["domain"]
-    inner = pol.sea if sea else (lambda tau, phi, phi_dot, o: tau)
-    if sea and inner_kind == "lqr":
+    if not sea:
+        def inner(tau: float, phi: float, phi_dot: float, o: np.ndarray) -> float:
+            return tau
+    elif inner_kind == "lqr":
         mode = env.unwrapped.obs_mode
-        inner = LQRTorqueLoop(env.unwrapped.device, float(env.unwrapped.dt), index("motor_angle", mode),
-                              index("motor_velocity", mode), *lqr)
+        loop = SpringTorqueLoop(env.unwrapped.device, float(env.unwrapped.dt), *lqr)
+        i_th, i_om = index("motor_angle", mode), index("motor_velocity", mode)
+
+        def inner(tau: float, phi: float, phi_dot: float, o: np.ndarray) -> float:
+            return loop(tau, phi, phi_dot, o[i_th], o[i_om])
+    else:
+        inner = pol.sea
 
     def command(tau: float, phi: float, phi_dot: float, o: np.ndarray) -> float:
         if direct and o[i_dom] > 0.5:

@@ -6,20 +6,23 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 from prosthenv.baselines import make_policy
-from prosthenv.envs.observation import index
+from prosthenv.envs.observation import INTENT_FIELDS, index
 from prosthenv.evaluate import evaluate
 from prosthenv.params import TranstibialProsthesis, build_transtibial_body, make_subject
-from prosthenv.sea import SeriesElasticActuator, h19_motor_torques
+from prosthenv.sea import SeriesElasticActuator, SpringTorqueLoop, h19_motor_torques
 
 TT = "prosthenv/TranstibialWalk-v0"
 
 
-@pytest.mark.parametrize("sea", [False, True])
-def test_check_env_and_spaces(sea):
-    env = gym.make(TT, sea=sea)
+@pytest.mark.parametrize("sea,command", [(False, "motor"), (True, "motor"), (True, "torque")])
+def test_check_env_and_spaces(sea, command):
+    env = gym.make(TT, sea=sea, sea_command=command)
     check_env(env.unwrapped, skip_render_check=True)
     assert env.action_space.shape == (1,)
-    assert env.observation_space.shape == ((21,) if sea else (19,))
+    motor = sea and command == "motor"
+    assert env.observation_space.shape == ((21,) if motor else (19,))
+    p = TranstibialProsthesis()
+    assert env.action_space.high[0] == pytest.approx(p.motor_torque_limit if motor else p.torque_peak)
     with pytest.raises(ValueError, match=r"shape \(1,\)"):
         env.reset(seed=0)
         env.step(np.zeros(2))
@@ -55,28 +58,61 @@ def test_sea_spring_law_and_motor_dynamics():
     assert sea.spring_torque(0.0) == pytest.approx(p.sea_efficiency * p.sea_ratio * 0.5, rel=1e-3)
 
 
-def test_sea_probe_lqr_torque_loop_settles_a_spring_torque_step():
-    """``scripts/sea_rendering_probe.py``'s ``LQRTorqueLoop`` (a diagnostic): with the ankle held, a commanded
+def test_spring_torque_loop_settles_a_spring_torque_step():
+    """The device's spring-torque loop (:class:`prosthenv.sea.SpringTorqueLoop`): with the ankle held, a commanded
     −50 N·m spring moment settles within 1 N·m, and at rest the motor carries τ*/(η N) — a series spring does not
     lower the static motor torque."""
-    import importlib.util
-    from pathlib import Path
-
-    path = Path(__file__).resolve().parents[1] / "scripts" / "sea_rendering_probe.py"
-    spec = importlib.util.spec_from_file_location("sea_rendering_probe", path)
-    probe = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(probe)
     p = TranstibialProsthesis()
     sea = SeriesElasticActuator(p)
     sea.reset(0.0)
-    loop = probe.LQRTorqueLoop(p, 0.005, 0, 1)
+    loop = SpringTorqueLoop(p, 0.005)
     limit = p.motor_torque_limit
     for _ in range(40):  # 200 ms at 200 Hz, five 1 ms motor steps per command (the env's physics rate)
-        u = float(np.clip(loop(-50.0, 0.0, 0.0, np.array([sea.theta, sea.omega])), -limit, limit))
+        u = float(np.clip(loop(-50.0, 0.0, 0.0, sea.theta, sea.omega), -limit, limit))
         for _ in range(5):
             sea.step(u, 0.0, 0.001)
     assert sea.spring_torque(0.0) == pytest.approx(-50.0, abs=1.0)
     assert u == pytest.approx(-50.0 / (p.sea_efficiency * p.sea_ratio), rel=0.02)
+
+
+def test_sea_torque_command_runs_an_ankle_torque_controller_on_the_series_elastic_device():
+    """``sea=True, sea_command="torque"``: the action is the ankle's spring-torque command and the device's own loop
+    drives the motor, so a controller written for the stiff drive (``pushoff``) walks on the SEA unchanged; the
+    springs, not the command, reach the ankle (``info["torque"]`` is the spring moment, ``info["motor_torque"]``
+    the loop's output, within the motor's limit)."""
+    env = gym.make(TT, subject="S1", sea=True, sea_command="torque", max_strides=6)
+    assert env.unwrapped.obs_mode == "prosthesis" and not env.unwrapped.sea_enabled
+    pol = make_policy("pushoff", env)
+    obs, _ = env.reset(seed=0)
+    pol.reset()
+    cmd, applied, motor = [], [], []
+    term = trunc = False
+    while not (term or trunc):
+        a, _ = pol.predict(obs)
+        obs, _, term, trunc, info = env.step(a)
+        cmd.append(float(a[0]))
+        applied.append(info["torque"][1])
+        motor.append(info["motor_torque"])
+    env.close()
+    assert not term and info["strides"] >= 6
+    cmd, applied = np.asarray(cmd), np.asarray(applied)
+    assert np.max(np.abs(motor)) <= TranstibialProsthesis().motor_torque_limit + 1e-9
+    assert 0.0 < np.sqrt(np.mean((applied - cmd) ** 2)) < 0.5 * np.sqrt(np.mean(cmd**2))  # rendered, with a lag
+
+
+def test_sea_command_is_checked_and_sets_the_actuation():
+    from prosthenv.baselines import supports
+
+    with pytest.raises(ValueError, match="sea_command must be one of"):
+        gym.make(TT, sea=True, sea_command="position")
+    with pytest.raises(ValueError, match="needs sea=True"):
+        gym.make(TT, sea_command="torque")
+    env = gym.make(TT, sea=True, sea_command="torque", obs_mode="intent")  # pd-mode's observation is allowed
+    assert env.observation_space.shape == (19 + len(INTENT_FIELDS),)
+    env.close()
+    torque = {"sea": True, "sea_command": "torque"}
+    assert supports("pd", TT, torque) and supports("pushoff", TT, torque) and supports("rmraic", TT, torque)
+    assert not supports("pd", TT, {"sea": True}) and supports("rmraic", TT, {"sea": True})
 
 
 def test_h19_after_the_fact_motor_torque_cuts_the_stance_torque_only_through_its_theta_l_estimate():
