@@ -84,7 +84,7 @@ from prosthenv.baselines.pushoff import PUSHOFF, PUSHOFF_MODE, PushOffConfig, St
 from prosthenv.envs.observation import index
 from prosthenv.model.pinocchio_model import transtibial_prosthesis_model
 from prosthenv.reference import GaitReference
-from prosthenv.sea import spring_deflection
+from prosthenv.sea import damped_drive_command, spring_deflection
 
 ANKLE_JOINT = 4  # Pinocchio joint id of the ankle in the transtibial prosthesis model
 SMOOTHING_PERIOD = 0.005  # [s] the control period ``RMRAICConfig.phase_rate_smoothing`` is given for
@@ -159,7 +159,7 @@ class SEAInnerLoop:
         p, c = self.p, self.c
         theta_cmd = phi + spring_deflection(p, tau)
         theta, omega = o[self._i[0]], o[self._i[1]]
-        return (tau + c.sea_kp * (theta_cmd - theta) + c.sea_kd * (phi_dot - omega)) / (p.sea_efficiency * p.sea_ratio)
+        return damped_drive_command(p, tau + c.sea_kp * (theta_cmd - theta), phi_dot, omega, c.sea_kd)
 
 
 class RMRAICPolicy:

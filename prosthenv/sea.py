@@ -68,6 +68,12 @@ def spring_deflection(p: TranstibialProsthesis, tau: float) -> float:
     return math.atan(tau / p.sea_stiffness(tau))
 
 
+def damped_drive_command(p: TranstibialProsthesis, tau: float, phi_dot: float, omega: float, kd: float) -> float:
+    """Motor torque [N·m] that drives the ankle with ``tau`` as a stiff drive would and damps the spring's
+    deflection rate: ``T_m = (τ + k_d (φ̇ − θ̇_L)) / (η N)`` (eq. 6 at rest, plus the damping; ours)."""
+    return (tau + kd * (phi_dot - omega)) / (p.sea_efficiency * p.sea_ratio)
+
+
 class SpringTorqueLoop:
     """Spring-torque command τ* → motor torque T_m, designed on the sampled spring–motor model (ours).
 
@@ -133,7 +139,7 @@ class SpringTorqueLoop:
         p = self.p
         if foot_load < self.load_threshold:  # a free foot: stiff-drive command, spring mode damped
             self.reset()
-            return (tau + self.free_kd * (phi_dot - omega)) / (p.sea_efficiency * p.sea_ratio)
+            return damped_drive_command(p, tau, phi_dot, omega, self.free_kd)
         if self._tau is None:
             self._tau = tau
         rate = min(max((tau - self._tau) / self.dt, -self.rate_max), self.rate_max)
