@@ -22,7 +22,8 @@ from prosthenv.baselines.impedance import OSL_PUBLISHED, TUNED, ImpedanceFSMConf
 from prosthenv.baselines.passive import PassivePolicy
 from prosthenv.baselines.pd import PD_MODE, PDConfig, PDPolicy
 from prosthenv.baselines.pushoff import PUSHOFF_MODE, PushOffConfig, PushOffPolicy
-from prosthenv.baselines.rmraic import RMRAIC_H19, RMRAIC_PUSHOFF, RMRAIC_PUSHOFF_MODE, RMRAICConfig, RMRAICPolicy
+from prosthenv.baselines.rmraic import (MRAIC_GRF, MRAIC_GRF_PUSHOFF, RMRAIC_A18, RMRAIC_H19, RMRAIC_PUSHOFF,
+                                        RMRAIC_PUSHOFF_MODE, RMRAICConfig, RMRAICPolicy)
 from prosthenv.baselines.user import PY_PREFIX, SPEC_FORMS, is_user_spec, load_user_policy
 from prosthenv.baselines.variable_impedance import VI_TUNED, VariableImpedancePolicy
 
@@ -61,6 +62,9 @@ _REGISTRY["rmraic"] = RMRAICPolicy  # Heidarzadeh et al. 2019 (re-tuned); needs 
 _REGISTRY["rmraic-h19"] = lambda env: RMRAICPolicy(env, RMRAIC_H19)  # the published numbers
 _REGISTRY["rmraic-pushoff"] = lambda env: RMRAICPolicy(env, RMRAIC_PUSHOFF)  # ours: stance model = pushoff's springs
 _REGISTRY["rmraic-pushoff-mode"] = lambda env: RMRAICPolicy(env, RMRAIC_PUSHOFF_MODE)  # + pushoff-mode's uphill rule
+_REGISTRY["mraic-grf"] = lambda env: RMRAICPolicy(env, MRAIC_GRF)  # H19's comparison law (Azimi et al. 2018), re-tuned
+_REGISTRY["mraic-grf-a18"] = lambda env: RMRAICPolicy(env, RMRAIC_A18)  # its published numbers
+_REGISTRY["mraic-grf-pushoff"] = lambda env: RMRAICPolicy(env, MRAIC_GRF_PUSHOFF)  # ours: stance model = pushoff's springs
 _REGISTRY["pushoff"] = PushOffPolicy  # ours: phase-gated push-off springs for the transtibial ankle
 _REGISTRY["pushoff-mode"] = lambda env: PushOffPolicy(env, PUSHOFF_MODE)  # ours: + a stronger push-off uphill
 
@@ -81,6 +85,7 @@ POLICY_ACTUATION: dict[str, tuple[str, ...]] = {
     "passive": ACTUATIONS, "pd": ("knee_ankle", "ankle"),
     "rmraic": ("ankle", "sea_motor"), "rmraic-h19": ("ankle", "sea_motor"), "rmraic-pushoff": ("ankle", "sea_motor"), "pushoff": ("ankle",),
     "pushoff-mode": ("ankle",), "rmraic-pushoff-mode": ("ankle",),
+    "mraic-grf": ("ankle", "sea_motor"), "mraic-grf-a18": ("ankle", "sea_motor"), "mraic-grf-pushoff": ("ankle", "sea_motor"),
 }
 
 

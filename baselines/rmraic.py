@@ -65,6 +65,18 @@ At another control rate the law runs unchanged, except that the phase-rate low-p
 continuous time) ``rmraic-pushoff`` follows its model to < 0.02 rad after the first stride
 (``scripts/adaptation_report.py --control-hz 1000``; results/STATUS.md "Stop 32").
 
+``mraic-grf`` (:data:`MRAIC_GRF`, ``law="a18"``) is H19's comparison controller, the earlier law of Azimi et al.
+(2018) (H19 eqs. 25–29; ``../shared/reference/heidarzadeh-2019-azimi-2019.md`` §1.3, "Baseline"), on the same
+reference model (eq. 28 = eq. 11, I_A, C_A, K_A) and regressor:
+
+    s_A = ė + λ_A e,  e = φ − φ_m,   v_A = φ̇_m − λ_A e,   v̇_A = φ̈_m − λ_A ė                       (26)
+    τ = Y(q, q̇, v_A, v̇_A) θ̂ + G_e − Jᵀ F_e − Γ_D sat(s_A / Φ_A)                                  (25)
+    dθ̂/dt = −Γ_A Yᵀ s_Δ,   s_Δ = s_A − Φ_A sat(s_A / Φ_A)                                          (27)
+
+with Jᵀ F_e the measured ground moment τ_ext (it "needs feedback of the GRFs", H19), no adaptive robust gain and
+a dead zone in the adaptation. Published (:data:`RMRAIC_A18`, ``mraic-grf-a18``): Γ_D = 20, Φ_A = 0.1, λ_A = 3,
+Γ_A = 0.01, I_A = 20, C_A = 120, K_A = 196.2. ``mraic-grf-pushoff`` takes ``pushoff``'s springs as its stance model.
+
 Diagnostics: ``last_diagnostics["impedance_error"] = φ − φ_m`` (H19 Fig. 8's tracking error) and the
 estimates θ̂, γ̂ in :attr:`param_log` every ``log_every`` steps.
 """
@@ -72,7 +84,7 @@ estimates θ̂, γ̂ in :attr:`param_log` every ``log_every`` steps.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import gymnasium as gym
@@ -86,6 +98,7 @@ from prosthenv.model.pinocchio_model import transtibial_prosthesis_model
 from prosthenv.reference import GaitReference
 from prosthenv.sea import damped_drive_command, spring_deflection
 
+LAWS = ("h19", "a18")
 ANKLE_JOINT = 4  # Pinocchio joint id of the ankle in the transtibial prosthesis model
 SMOOTHING_PERIOD = 0.005  # [s] the control period ``RMRAICConfig.phase_rate_smoothing`` is given for
 
@@ -116,8 +129,20 @@ class RMRAICConfig:
     phase_rate_smoothing: float = 0.2  # ours: DesiredJoints' phase-rate low-pass per 5 ms, scaled with Δt (below)
     pushoff: PushOffConfig | None = None  # ours: stance reference model = ``pushoff``'s springs and damping
     pushoff_inertia: float = 0.2  # ours: I_d of that stance model [kg·m²]
+    #: "h19": RMRAIC, eqs. 16–23; "a18": the earlier controller of Azimi et al. 2018 (H19 eqs. 25–29) — the
+    #: Slotine–Li reference acceleration φ̈_m − λ'(φ̇ − φ̇_m), the measured ground moment fed back (−Jᵀ F_e), a
+    #: fixed robust gain Γ_D sat(s/Φ), and adaptation on the dead-zoned s_Δ = s − Φ sat(s/Φ) (module doc).
+    law: str = "h19"
+    gamma_d: float = 20.0  # Γ_D [N·m], the "a18" law's fixed robust gain (H19 Sec. 4.3)
 
     def __post_init__(self) -> None:
+        if self.law not in LAWS:
+            raise ValueError(f"RMRAIC law must be one of {LAWS}, got {self.law!r}")
+        if self.law == "a18" and not self.ground_feedforward:
+            raise ValueError("the a18 law feeds back the measured ground moment (−Jᵀ F_e, H19 eq. 25): "
+                             "ground_feedforward must be True")
+        if self.gamma_d < 0:
+            raise ValueError(f"RMRAIC gamma_d must be >= 0, got {self.gamma_d}")
         if not 0.0 < self.phase_rate_smoothing <= 1.0:
             raise ValueError(f"RMRAIC phase_rate_smoothing must be in (0, 1], got {self.phase_rate_smoothing}")
         for k in ("inertia", "damping", "stiffness", "lam", "gamma", "boundary", "k2"):
@@ -133,6 +158,18 @@ class RMRAICConfig:
                 raise ValueError(f"RMRAIC needs K_d/I_d >= λ'² (complex or double poles −λ' ± iλ''', eqs. 12–14); "
                                  f"got K_d {k}, I_d {i}, λ' {self.lam}")
 
+
+#: The earlier controller of Azimi et al. 2018 with the numbers H19 compared against (Sec. 4.3: Γ_D = 20, Φ_A = 0.1,
+#: λ_A = 3, Γ_A = 0.01, I_A = 20, C_A = 120, K_A = 196.2), adapting in stance and swing.
+RMRAIC_A18 = RMRAICConfig(law="a18", inertia=20.0, damping=120.0, stiffness=196.2, lam=3.0, gamma=0.01, boundary=0.1,
+                          gamma_d=20.0, adapt_in_stance=True)
+
+#: ``mraic-grf``: the a18 law with ``rmraic``'s re-tuned reference model (I_d 2, C_d 40, K_d 800, λ' 10), its Γ = 10⁻³ and
+#: swing-only adaptation; A18's Γ_D = 20 and Φ = 0.1 (training seeds 100–103 × 10 strides, S1 flat: the published
+#: numbers fell 4 / 4; the re-tuned model 1 / 4 adapting in stance too, 0 / 4 in swing only; results/STATUS.md "Stop 35").
+MRAIC_GRF = replace(RMRAIC_A18, inertia=2.0, damping=40.0, stiffness=800.0, lam=10.0, gamma=1e-3, adapt_in_stance=False)
+#: ``mraic-grf-pushoff``: ``mraic-grf`` whose stance reference model is ``pushoff``'s springs (as ``rmraic-pushoff``).
+MRAIC_GRF_PUSHOFF = replace(MRAIC_GRF, pushoff=PUSHOFF)
 
 #: H19's published numbers (Sec. 4.1–4.2) with our k₁, k₂ and none of our other changes.
 RMRAIC_H19 = RMRAICConfig(inertia=20.0, damping=120.0, stiffness=196.2, lam=3.0, gamma=50.0, k1=10.0, k2=1.0,
@@ -221,26 +258,37 @@ class RMRAICPolicy:
         if self.phi_m is None:  # the reference model starts where the ankle is
             self.phi_m, self.phi_m_dot = float(phi), float(phi_d_dot)
         em, em_dot = phi - self.phi_m, phi_dot - self.phi_m_dot
-        s = em_dot + c.lam * em  # eq. 19
-        v4 = self.phi_m_dot - c.lam * em
-        v1_4 = phi_d_dd - (c_d * (phi_dot - phi_d_dot) + k_d * (phi - phi_d) - tau_ext) / i_d \
-            + (k_d / i_d - c.lam**2) * em  # eq. 18 (λ''' as in the text; (A7)/(A14) print λ'')
+        s = em_dot + c.lam * em  # eq. 19 (a18: s_A, eq. 26)
+        v4 = self.phi_m_dot - c.lam * em  # (a18: v_A)
+        # The model's acceleration (eq. 11 / eq. 28) at its state.
+        phi_m_dd = phi_d_dd + (tau_ext - c_d * (self.phi_m_dot - phi_d_dot) - k_d * (self.phi_m - phi_d)) / i_d
+        if c.law == "a18":
+            v1_4 = phi_m_dd - c.lam * em_dot  # v̇_A (Slotine–Li)
+        else:
+            v1_4 = phi_d_dd - (c_d * (phi_dot - phi_d_dot) + k_d * (phi - phi_d) - tau_ext) / i_d \
+                + (k_d / i_d - c.lam**2) * em  # eq. 18 (λ''' as in the text; (A7)/(A14) print λ'')
         q = np.array([0.0, 0.0, o[i["imu_pitch"]], phi])
         qdot = np.array([0.0, 0.0, o[i["imu_pitch_rate"]], phi_dot])
         v = qdot.copy()
         v[3] = v4
         Y = self.regressor(q, qdot, v, np.array([0.0, 0.0, 0.0, v1_4]))[0]
-        u_r = -self.gamma_hat * min(max(s / c.boundary, -1.0), 1.0) - c.k1 * s / (s * s + c.k2)  # eq. 17
+        sat = min(max(s / c.boundary, -1.0), 1.0)
+        if c.law == "a18":
+            u_r = -c.gamma_d * sat  # eq. 25
+        else:
+            u_r = -self.gamma_hat * sat - c.k1 * s / (s * s + c.k2)  # eq. 17
         tau = Y @ self.theta_hat + u_r  # eqs. 16, 23 (G_e = 0)
         if c.ground_feedforward:
             tau -= tau_ext
         tau = float(np.clip(tau, -self.tau_max, self.tau_max))
         # Adaptation (eqs. 21–22), then the reference model (eq. 11) one step ahead.
         if c.adapt_in_stance or o[i["domain"]] < 0.5:
-            self.theta_hat = self.theta_hat - self.dt * c.gamma * Y * s
-            if abs(s) > c.boundary:
-                self.gamma_hat = min(self.gamma_hat + self.dt * abs(s), c.gamma_max)
-        phi_m_dd = phi_d_dd + (tau_ext - c_d * (self.phi_m_dot - phi_d_dot) - k_d * (self.phi_m - phi_d)) / i_d
+            if c.law == "a18":  # eq. 27: on s_Δ = s − Φ sat(s/Φ), zero inside the boundary layer
+                self.theta_hat = self.theta_hat - self.dt * c.gamma * Y * (s - c.boundary * sat)
+            else:
+                self.theta_hat = self.theta_hat - self.dt * c.gamma * Y * s
+                if abs(s) > c.boundary:
+                    self.gamma_hat = min(self.gamma_hat + self.dt * abs(s), c.gamma_max)
         self.phi_m_dot += self.dt * phi_m_dd
         self.phi_m += self.dt * self.phi_m_dot
         if self._k % c.log_every == 0:

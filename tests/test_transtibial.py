@@ -221,6 +221,31 @@ def test_rmraic_config_rejects_a_reference_model_with_too_little_stiffness():
         RMRAICConfig(pushoff=PushOffConfig(), pushoff_inertia=0.0)
     with pytest.raises(ValueError, match="phase_rate_smoothing"):
         RMRAICConfig(phase_rate_smoothing=0.0)
+    with pytest.raises(ValueError, match="law must be one of"):
+        RMRAICConfig(law="a19")
+    with pytest.raises(ValueError, match="ground_feedforward must be True"):
+        RMRAICConfig(law="a18", ground_feedforward=False)
+
+
+def test_h19s_comparison_law_walks_the_sine_profile_and_tracks_its_model():
+    """``mraic-grf-pushoff`` (the earlier law of Azimi et al. 2018, H19 eqs. 25–29, on the push-off stance model):
+    it walks the 0.04 sin(2x) profile and follows its impedance model to an RMS under H19's 0.02 rad after the
+    first stride; the published numbers (``mraic-grf-a18``) fall, as H19's own (``rmraic-h19``) do."""
+    env = gym.make(TT, subject="S1", terrain="heidarzadeh", max_strides=6)
+    pol = make_policy("mraic-grf-pushoff", env)
+    assert pol.config.law == "a18"
+    obs, _ = env.reset(seed=0)
+    pol.reset()
+    err, term, trunc = [], False, False
+    while not (term or trunc):
+        obs, _, term, trunc, info = env.step(pol.predict(obs)[0])
+        if info["strides"] >= 1:
+            err.append(pol.last_diagnostics["impedance_error"])
+    env.close()
+    assert not term and info["strides"] >= 6
+    assert np.sqrt(np.mean(np.square(err))) < 0.02
+    doc = evaluate("mraic-grf-a18", TT, {"subject": "S1"}, episodes=1, strides=6, seed=0)
+    assert doc["summary"]["fall_rate"] == 1.0
 
 
 @pytest.mark.parametrize("policy", ["pushoff-mode", "rmraic-pushoff-mode"])
