@@ -2,7 +2,8 @@
 
 1. ``rmraic`` and its variants (``--policies``, default ``rmraic,rmraic-pushoff``) on
    ``prosthenv/TranstibialWalk-v0`` (S1, seeds 0–4, ``--strides`` strides) on flat ground and on
-   Heidarzadeh et al.'s ``0.04 sin(2x)`` profile, with and without the SEA: per stride the maximum and RMS
+   Heidarzadeh et al.'s ``0.04 sin(2x)`` profile, without the SEA, with it and the motor torque as the action, and
+   with it and its own spring-torque loop (``sea_command="torque"``): per stride the maximum and RMS
    of H19's tracking error φ − φ_m (the impedance model) and the RMSE against the reference φ_d; the
    acceptance number is the maximum |φ − φ_m| over all strides after the first (the table also gives the
    share of those control steps with |φ − φ_m| > 0.02 rad).
@@ -33,7 +34,17 @@ from multiprocessing import Pool
 import numpy as np
 
 DEFAULT_HZ = 200.0  # the benchmark's control (and virtual-human) rate
-CONDITIONS = [(terrain, sea) for terrain in ("flat", "heidarzadeh") for sea in (False, True)]
+#: (terrain, SEA): off, on with the motor torque as the action (the law's own inner loop), or on with the device's
+#: spring-torque loop (``sea_command="torque"``: the law's torque is the action).
+CONDITIONS = [(terrain, sea) for terrain in ("flat", "heidarzadeh") for sea in (False, True, "torque")]
+
+
+def _sea_kwargs(sea) -> dict:
+    return {"sea": bool(sea), "sea_command": "torque" if sea == "torque" else "motor"}
+
+
+def _sea_label(sea) -> str:
+    return "torque loop" if sea == "torque" else ("on" if sea else "off")
 
 
 def _rmraic(task: tuple) -> dict:
@@ -43,7 +54,7 @@ def _rmraic(task: tuple) -> dict:
     from prosthenv.baselines import make_policy
 
     policy, terrain, sea, seed, strides, control_hz = task
-    env = gym.make("prosthenv/TranstibialWalk-v0", subject="S1", terrain=terrain, sea=sea, max_strides=strides,
+    env = gym.make("prosthenv/TranstibialWalk-v0", subject="S1", terrain=terrain, **_sea_kwargs(sea), max_strides=strides,
                    control_hz=control_hz, human_hz=DEFAULT_HZ)
     pol = make_policy(policy, env)
     obs, _ = env.reset(seed=seed)
@@ -97,7 +108,7 @@ def _motor_table(runs: list[dict], policies: list[str]) -> list[str]:
 
     for policy, (terrain, sea) in ((p, c) for p in policies for c in CONDITIONS):
         rs = [r for r in runs if r["policy"] == policy and r["terrain"] == terrain and r["sea"] == sea]
-        lines.append(f"| {policy} | {terrain} | {'on' if sea else 'off'} | {cell(rs, 'h19_nse_stance')} | "
+        lines.append(f"| {policy} | {terrain} | {_sea_label(sea)} | {cell(rs, 'h19_nse_stance')} | "
                      f"{cell(rs, 'h19_stance')} | {cell(rs, 'commanded_stance')} | {cell(rs, 'h19_swing')} | "
                      f"{cell(rs, 'commanded_swing')} |")
     return lines
@@ -246,7 +257,7 @@ def main() -> None:
                "rmse_reference": float(np.sqrt(np.mean(np.square(vals("rmse_reference_after_first")))))}
         rows.append(row)
         logs[(policy, terrain, sea)] = next(r for r in rs if r["seed"] == 0)
-        lines.append(f"| {policy} | {terrain} | {'on' if sea else 'off'} | {row['fall_rate']:.2f} | {row['max_impedance_error']:.4f} "
+        lines.append(f"| {policy} | {terrain} | {_sea_label(sea)} | {row['fall_rate']:.2f} | {row['max_impedance_error']:.4f} "
                      f"| {row['rms_impedance_error']:.4f} | {row['share_over_0_02']:.3f} | {row['rmse_reference']:.4f} |")
     plots = _plot(logs, policies, az, a.out, suffix)
     motor_lines = _motor_table(runs, policies)
