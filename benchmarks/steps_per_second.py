@@ -1,14 +1,16 @@
-"""Env steps per second with `pd` in the loop, as a ratio to gymnasium's Walker2d-v5 (random
-actions), both measured in this run on this machine.
+"""Env steps per second with a policy in the loop (`pd` by default), as a ratio to gymnasium's Walker2d-v5
+(random actions), both measured in this run on this machine.
 
 The two are measured in alternating rounds (machines here are shared and their speed drifts), and
 the median of the per-round ratios is reported with every round's numbers.
 
-    python benchmarks/steps_per_second.py [--seconds 3] [--rounds 5] [--env-kwargs JSON] [--compare JSON]
+    python benchmarks/steps_per_second.py [--seconds 3] [--rounds 5] [--env ID] [--policy NAME]
+        [--env-kwargs JSON] [--compare JSON]
 
-``--compare JSON`` also measures TransfemoralWalk-v0 with those kwargs in the same rounds and reports
-its median speed relative to the ``--env-kwargs`` one (e.g. ``--compare '{"terrain": "mixed"}'``:
-mixed terrain against flat ground, issue 3's "within 20 %").
+``--compare JSON`` also measures the env with those kwargs in the same rounds and reports its median speed
+relative to the ``--env-kwargs`` one (e.g. ``--compare '{"terrain": "mixed"}'``: mixed terrain against flat
+ground, issue 3's "within 20 %"; ``--env prosthenv/TranstibialWalk-v0 --policy pushoff --compare '{"sea": true,
+"sea_command": "torque"}'``: the series-elastic device with its torque loop against the stiff drive).
 """
 
 from __future__ import annotations
@@ -41,35 +43,37 @@ class Loop:
         return n / (time.perf_counter() - t0)
 
 
-def pd_loop(env_kwargs: dict) -> Loop:
-    """A TransfemoralWalk-v0 episode loop with ``pd`` acting."""
-    env = gym.make("prosthenv/TransfemoralWalk-v0", **env_kwargs)
-    pd = make_policy("pd", env)
-    return Loop(env, lambda o: pd.predict(o)[0])
+def policy_loop(env_id: str, policy: str, env_kwargs: dict) -> Loop:
+    """An episode loop of ``env_id`` with the registered ``policy`` acting."""
+    env = gym.make(env_id, **env_kwargs)
+    pol = make_policy(policy, env)
+    return Loop(env, lambda o: pol.predict(o)[0])
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seconds", type=float, default=3.0, help="seconds per measurement slice")
     ap.add_argument("--rounds", type=int, default=5)
-    ap.add_argument("--env-kwargs", type=json.loads, default={}, help="kwargs of TransfemoralWalk-v0")
+    ap.add_argument("--env", default="prosthenv/TransfemoralWalk-v0", help="the env id measured")
+    ap.add_argument("--policy", default="pd", help="the registered policy acting")
+    ap.add_argument("--env-kwargs", type=json.loads, default={}, help="kwargs of the env")
     ap.add_argument("--compare", type=json.loads, default=None,
-                    help="kwargs of a second TransfemoralWalk-v0 measured in the same rounds")
+                    help="kwargs of a second instance of the env measured in the same rounds")
     args = ap.parse_args()
     w = gym.make("Walker2d-v5")
     w.action_space.seed(0)
     walker = Loop(w, lambda o: w.action_space.sample())
-    ours = pd_loop(args.env_kwargs)
+    ours = policy_loop(args.env, args.policy, args.env_kwargs)
     other = None
     if args.compare is not None:
-        other = pd_loop(args.compare)
+        other = policy_loop(args.env, args.policy, args.compare)
         other.rate(0.5)
     walker.rate(0.5), ours.rate(0.5)  # warm-up
     ratios, rel = [], []
     for r in range(args.rounds):
         a, b = walker.rate(args.seconds), ours.rate(args.seconds)
         ratios.append(b / a)
-        line = (f"round {r}: Walker2d-v5 (random) {a:7.0f} steps/s | TransfemoralWalk-v0 (pd) {b:7.0f} steps/s"
+        line = (f"round {r}: Walker2d-v5 (random) {a:7.0f} steps/s | {args.env} ({args.policy}) {b:7.0f} steps/s"
                 f" | ratio {b / a:.3f}")
         if other is not None:
             c = other.rate(args.seconds)
