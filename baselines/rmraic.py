@@ -98,7 +98,7 @@ from prosthenv.model.pinocchio_model import transtibial_prosthesis_model
 from prosthenv.reference import GaitReference
 from prosthenv.sea import damped_drive_command, spring_deflection
 
-LAWS = ("h19", "a18")
+LAW_NAMES = ("h19", "a18")
 ANKLE_JOINT = 4  # Pinocchio joint id of the ankle in the transtibial prosthesis model
 SMOOTHING_PERIOD = 0.005  # [s] the control period ``RMRAICConfig.phase_rate_smoothing`` is given for
 
@@ -136,8 +136,8 @@ class RMRAICConfig:
     gamma_d: float = 20.0  # Γ_D [N·m], the "a18" law's fixed robust gain (H19 Sec. 4.3)
 
     def __post_init__(self) -> None:
-        if self.law not in LAWS:
-            raise ValueError(f"RMRAIC law must be one of {LAWS}, got {self.law!r}")
+        if self.law not in LAW_NAMES:
+            raise ValueError(f"RMRAIC law must be one of {LAW_NAMES}, got {self.law!r}")
         if self.law == "a18" and not self.ground_feedforward:
             raise ValueError("the a18 law feeds back the measured ground moment (−Jᵀ F_e, H19 eq. 25): "
                              "ground_feedforward must be True")

@@ -95,7 +95,7 @@ class SpringTorqueLoop:
 
     That model needs the foot on the ground. A free foot (0.008 kg·m² against the motor's 0.1) makes the springs
     a 54–77 Hz mode, ``ω² = K_s (1/J + 1/I_foot)``, that a 200 Hz loop cannot shape. So while the foot is
-    unloaded (``loaded=False``: the insole's vertical force under ``load_threshold``) the motor drives the foot as
+    unloaded (``foot_load``, the insole's vertical force, under ``load_threshold``) the motor drives the foot as
     a stiff drive would — swing torques barely deflect the springs — with the deflection rate damped:
 
         T_m = (τ* + k_d,free (φ̇ − θ̇_L)) / (η N),   k_d,free = ``free_kd``

@@ -96,9 +96,9 @@ def main() -> None:
     ap.add_argument("--sea-kp", type=float, default=0.0)
     ap.add_argument("--sea-kd", type=float, default=20.0)
     ap.add_argument("--inner", choices=("policy", "lqr"), default="policy",
-                    help="the SEA inner loop: the policy's own (SEAInnerLoop) or LQRTorqueLoop")
-    ap.add_argument("--lqr-q", type=float, default=0.3, help="LQRTorqueLoop: weight on the torque error [1/(N·m)²]")
-    ap.add_argument("--lqr-qr", type=float, default=100.0, help="LQRTorqueLoop: weight on the deflection rate")
+                    help="the SEA inner loop: the policy's own (SEAInnerLoop) or prosthenv.sea.SpringTorqueLoop")
+    ap.add_argument("--lqr-q", type=float, default=0.3, help="SpringTorqueLoop: weight on the torque error [1/(N·m)²]")
+    ap.add_argument("--lqr-qr", type=float, default=100.0, help="SpringTorqueLoop: weight on the deflection rate")
     ap.add_argument("--control-hz", type=float, default=200.0)
     ap.add_argument("--seeds", type=int, default=4)
     ap.add_argument("--strides", type=int, default=10)
@@ -113,7 +113,7 @@ def main() -> None:
         rows = pool.map(run, tasks, chunksize=1)
     print(f"rmraic-pushoff, S1 flat, SEA {'on' if a.sea else 'off'}, stance torque "
           f"{'pushoff springs (direct)' if a.direct_stance else 'the law'}, {a.control_hz:g} Hz"
-          + ((f", LQRTorqueLoop q {a.lqr_q:g}, q_r {a.lqr_qr:g}" if a.inner == "lqr" else
+          + ((f", SpringTorqueLoop q {a.lqr_q:g}, q_r {a.lqr_qr:g}" if a.inner == "lqr" else
               f", sea_kp {a.sea_kp:g}, sea_kd {a.sea_kd:g}") if a.sea else "") + (f", device {device}" if device else ""))
     fmt = lambda v: "–" if v is None else f"{v[0]:.4f} / {v[1]:.3f}"  # noqa: E731
     for r in rows:

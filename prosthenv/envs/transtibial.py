@@ -69,7 +69,6 @@ class TranstibialWalkEnv(TransfemoralWalkEnv):
         #: The action is the SEA's motor torque (``sea=True``, ``sea_command="motor"``): what a policy reads to
         #: know it must run its own torque loop. False on the stiff drive and with ``sea_command="torque"``.
         self.sea_enabled = motor
-        self.sea_command = sea_command if sea else None
         self.device = TranstibialProsthesis()
         super().__init__(obs_mode="sea" if motor else obs_mode, **kwargs)
         limit = self.device.motor_torque_limit if motor else self.device.torque_peak
