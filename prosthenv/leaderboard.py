@@ -340,9 +340,18 @@ def progress_line(done: int, todo: int, skipped: int, elapsed: float, what: str,
             f"({skipped} skipped) {elapsed:.0f} s, ETA {eta:.0f} s — {what}")
 
 
-def _score(s: dict) -> tuple[float, float]:
-    rk, ra = s.get("rmse_knee"), s.get("rmse_ankle")
-    return s["fall_rate"], (rk if rk is not None else 9.0) + (ra if ra is not None else 9.0)
+def ranked_joints(env_id: str, env_kwargs: dict | None = None) -> tuple[str, ...]:
+    """The prosthesis joints a condition's device drives, which its table ranks on: knee and ankle on the
+    transfemoral walker, the ankle alone on the transtibial one (its knee is the amputee's own, driven by the
+    virtual human: its RMSE says how the person walks, not how the device tracks)."""
+    from prosthenv.baselines import actuation
+
+    return ("knee", "ankle") if actuation(env_id, env_kwargs) == "knee_ankle" else ("ankle",)
+
+
+def _score(s: dict, joints: tuple[str, ...] = ("knee", "ankle")) -> tuple[float, float]:
+    """Rank key: the fall rate, then the summed RMSE of ``joints`` (a missing RMSE counts as 9 rad)."""
+    return s["fall_rate"], sum(9.0 if s.get(f"rmse_{j}") is None else s[f"rmse_{j}"] for j in joints)
 
 
 def write_tables(suite_name: str, policies: list[str], out: str, fingerprints: dict[str, str | None] | None = None) -> dict:
@@ -360,7 +369,7 @@ def write_tables(suite_name: str, policies: list[str], out: str, fingerprints: d
     docs: dict[str, dict[str, dict]] = {}
     if fingerprints is None:
         fingerprints = {p: policy_fingerprint(p) for p in policies}
-    for condition in suite["conditions"]:
+    for condition, spec in suite["conditions"].items():
         rows, docs[condition] = [], {}
         for policy in policies:
             path = run_path(out, suite_name, policy, condition)
@@ -374,8 +383,10 @@ def write_tables(suite_name: str, policies: list[str], out: str, fingerprints: d
                          "rmse_mean_cycle_knee": cycle["knee"], "rmse_mean_cycle_ankle": cycle["ankle"],
                          "run": os.path.relpath(path, out), "git_commit": doc.get("git_commit"),
                          "code_fingerprint": doc.get("code_fingerprint")})
-        rows.sort(key=lambda r: _score(r))
+        joints = ranked_joints(spec["env_id"], spec.get("env_kwargs"))
+        rows.sort(key=lambda r: _score(r, joints))
         board["conditions"][condition] = rows
+        board.setdefault("ranked_on", {})[condition] = list(joints)
     stem = suite.get("stem", "leaderboard")  # suites sharing an output folder keep their own tables
     with open(os.path.join(out, f"{stem}.json"), "w") as f:
         json.dump(board, f, indent=2)
@@ -400,10 +411,20 @@ def regenerate_command(board: dict) -> str:
     return cmd
 
 
+def ranking_words(board: dict) -> str:
+    """"knee + ankle", or how the conditions differ ("the ankle alone on …") — the joints each table ranks on."""
+    ranked = board.get("ranked_on") or {}
+    kinds = {tuple(j) for j in ranked.values()} or {("knee", "ankle")}
+    if len(kinds) == 1:
+        return " + ".join(next(iter(kinds)))
+    ankle_only = [c for c, j in ranked.items() if tuple(j) == ("ankle",)]
+    return f"knee + ankle (the ankle alone, the device's only joint, on {', '.join(ankle_only)})"
+
+
 def markdown(board: dict) -> str:
     fmt = lambda v, n=3: "–" if v is None else f"{v:.{n}f}"  # noqa: E731
     lines = [f"# Leaderboard — suite `{board['suite']}` v{board['version']}", "", board["description"], "",
-             "Ranked by fall rate, then knee + ankle RMSE (all phases). RMSE in rad, over control steps; definitions in "
+             f"Ranked by fall rate, then {ranking_words(board)} RMSE (all phases). RMSE in rad, over control steps; definitions in "
              "`prosthenv/metrics.py`. *Mean cycle*: the RMSE of the mean gait cycle over all strides, the thesis's "
              f"Table 9.1 definition (`prosthenv.leaderboard.mean_cycle_rmse`). Regenerate: `{regenerate_command(board)}`.", ""]
     for condition, rows in board["conditions"].items():

@@ -185,7 +185,7 @@ COLUMNS = ("#", "policy", "fall rate [95 % CI]", "strides", "RMSE knee [CI]", "R
 def html_page(board: dict, images: list[tuple[str, str]]) -> str:
     """Static page: one ranked table per condition, then the plots. No scripts, no external assets."""
     e = html.escape
-    from prosthenv.leaderboard import regenerate_command  # (leaderboard imports this module)
+    from prosthenv.leaderboard import ranking_words, regenerate_command  # (leaderboard imports this module)
 
     parts = ["<!DOCTYPE html>", '<html lang="en"><head><meta charset="utf-8">',
              f"<title>prosthenv leaderboard — {e(board['suite'])} v{board['version']}</title>",
@@ -196,7 +196,7 @@ def html_page(board: dict, images: list[tuple[str, str]]) -> str:
              "img{max-width:100%;border:1px solid #ddd;margin-bottom:1.5em}tr.fell td{color:#a33}</style>",
              "</head><body>",
              f"<h1>prosthenv leaderboard — suite <code>{e(board['suite'])}</code> v{board['version']}</h1>",
-             f"<p>{e(board['description'])}. Ranked by fall rate, then knee + ankle RMSE (all phases, rad). "
+             f"<p>{e(board['description'])}. Ranked by fall rate, then {e(ranking_words(board))} RMSE (all phases, rad). "
              "Intervals: 95 % over seeds (Student-t; Wilson for the fall rate). CoT: prosthesis positive "
              "work / (body weight × distance). Mean cycle: RMSE of the mean gait cycle over all strides (the "
              "thesis's Table 9.1 definition). Metric definitions: <code>prosthenv/metrics.py</code>. "

@@ -258,3 +258,21 @@ def test_running_one_more_policy_adds_its_rows_instead_of_replacing_the_table(ti
     board = lb.run_suite(tiny_suite, ["passive"], str(tmp_path), workers=1, log=logs.append)
     assert [r["policy"] for r in board["conditions"]["flat-S1"]] == ["pd", "passive"]
     assert any("not in the tables: sb3:deleted/model.zip" in m for m in logs)
+
+
+def test_transtibial_tables_rank_on_the_device_ankle_not_the_persons_own_knee():
+    # On TranstibialWalk-v0 the knee is the amputee's own (the virtual human drives it): a controller must not
+    # win or lose rank by how the person's knee happens to follow the reference.
+    from prosthenv.leaderboard import _score, ranked_joints
+
+    tt, tf = "prosthenv/TranstibialWalk-v0", "prosthenv/TransfemoralWalk-v0"
+    assert ranked_joints(tt, {}) == ranked_joints(tt, {"sea": True}) == ("ankle",)
+    assert ranked_joints(tt, {"sea": True, "sea_command": "torque"}) == ("ankle",)
+    assert ranked_joints(tf, {"terrain": "stairs"}) == ("knee", "ankle")
+    better_ankle = {"fall_rate": 0.0, "rmse_knee": 0.25, "rmse_ankle": 0.05}
+    better_knee = {"fall_rate": 0.0, "rmse_knee": 0.15, "rmse_ankle": 0.08}
+    order = sorted([better_knee, better_ankle], key=lambda r: _score(r, ranked_joints(tt)))
+    assert order[0] is better_ankle
+    order = sorted([better_ankle, better_knee], key=lambda r: _score(r, ranked_joints(tf)))
+    assert order[0] is better_knee
+    assert _score({"fall_rate": 0.2, "rmse_knee": 0.0, "rmse_ankle": 0.0}) > _score(better_ankle)  # falls first
