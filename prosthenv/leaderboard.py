@@ -365,7 +365,7 @@ def write_tables(suite_name: str, policies: list[str], out: str, fingerprints: d
                              "env_code_fingerprints": {e: env_fingerprint(e) for e in env_ids},
                              "code_fingerprints": {c: {p: code_fingerprint(p, spec["env_id"]) for p in policies}
                                                    for c, spec in suite["conditions"].items()},
-                             "conditions": {}}
+                             "conditions": {}, "ranked_on": {}}
     docs: dict[str, dict[str, dict]] = {}
     if fingerprints is None:
         fingerprints = {p: policy_fingerprint(p) for p in policies}
@@ -386,7 +386,7 @@ def write_tables(suite_name: str, policies: list[str], out: str, fingerprints: d
         joints = ranked_joints(spec["env_id"], spec.get("env_kwargs"))
         rows.sort(key=lambda r: _score(r, joints))
         board["conditions"][condition] = rows
-        board.setdefault("ranked_on", {})[condition] = list(joints)
+        board["ranked_on"][condition] = list(joints)
     stem = suite.get("stem", "leaderboard")  # suites sharing an output folder keep their own tables
     with open(os.path.join(out, f"{stem}.json"), "w") as f:
         json.dump(board, f, indent=2)
