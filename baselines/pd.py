@@ -72,7 +72,8 @@ class PDPolicy:
         # Ankle-only devices (TranstibialWalk-v0): the action is the last joint, the ankle.
         self._joints = slice(2 - env.action_space.shape[0], 2)
         if getattr(env.unwrapped, "sea_enabled", False):
-            raise ValueError("pd commands joint torques; with sea=True the action is the SEA motor torque — use rmraic")
+            raise ValueError("pd commands joint torques; with sea=True the action is the SEA motor torque — pass "
+                             "sea_command='torque' (the device's spring-torque loop) or use rmraic")
         if self.config.mode_aware:
             if mode != "intent":
                 raise ValueError(f"pd-mode needs the terrain mode in the observation: make the env with "

@@ -96,7 +96,7 @@ class PushOffPolicy:
         if env.action_space.shape != (1,) or getattr(env.unwrapped, "sea_enabled", False):
             raise ValueError(f"pushoff commands the transtibial ankle alone (action shape (1,)), got "
                              f"{env.action_space.shape}{' (a SEA motor torque)' if getattr(env.unwrapped, 'sea_enabled', False) else ''}; "
-                             "use prosthenv/TranstibialWalk-v0 without the SEA")
+                             "use prosthenv/TranstibialWalk-v0 without the SEA or with sea_command='torque'")
         self.config = config
         self._swing = PDPolicy(env)
         mode = getattr(env.unwrapped, "obs_mode", "prosthesis")

@@ -6,7 +6,14 @@ that opened the domain (prosthesis heel strike / toe-off). Instead of a linear m
 reference's own hip progression ``X(s)`` (:meth:`prosthenv.reference.GaitReference.phase_at`, the
 kinematic walk of the reference pose), so that ``s`` advances at the rate the reference joint
 trajectories imply: ``s = X⁻¹(X(s_0) + p − p_0)``, clipped to the domain and never decreasing.
-Stance covers ``s ∈ [0, toe_off)``, swing ``[toe_off, 1]``.
+Stance covers ``s ∈ [0, toe_off)``, swing ``[s_toe, 1]`` with ``s_toe ≤ toe_off`` the phase the stance had reached
+at the toe-off event: the swing's progression map (from the reference's toe-off) is rescaled onto ``[s_toe, 1]``,
+
+    s = s_toe + (1 − s_toe) (X⁻¹(X(toe_off) + p − p_0) − toe_off) / (1 − toe_off),
+
+so a foot that leaves the ground early does not make the phase — and every reference indexed by it — jump to the
+reference's toe-off posture (a snap to ``toe_off`` stepped the knee reference by up to 0.1 rad; results/STATUS.md
+"Stop 36"). With ``s_toe = toe_off`` this is eq. (3.27)'s swing phase unchanged.
 
 Events come from the prosthesis insole (vertical ground force) with hysteresis, so a controller that
 only has the prosthesis's sensors sees the same domains: heel strike when the force rises above
@@ -50,6 +57,7 @@ class PhaseEstimator:
         self.heel_strikes = 0
         self.event = ""
         self._t_domain = float("inf")  # time in the current domain (unknown at the start: no lockout)
+        self._s_toe = self.toe_off  # phase at the last toe-off (where the swing phase starts)
 
     def update(self, hip_x: float, foot_fz: float, foot_my: float = 0.0) -> str:
         """Advance with the current hip position and the prosthesis insole (vertical force, ankle
@@ -66,10 +74,14 @@ class PhaseEstimator:
             self.event = "heel_strike"
             self._t_domain = 0.0
         elif self.domain == STANCE and self.s >= self.min_stance and foot_fz < self.off_frac * self.weight:
-            self.domain, self.x0, self.s_start, self.s = SWING, hip_x, self.toe_off, self.toe_off
+            self._s_toe = min(self.s, self.toe_off)
+            self.domain, self.x0, self.s_start, self.s = SWING, hip_x, self.toe_off, self._s_toe
             self.event = "toe_off"
             self._t_domain = 0.0
         s_new = self.phase_at(self.s_start, hip_x - self.x0)
+        if self.domain == SWING:  # the reference's swing progression, rescaled onto [s_toe, 1] (module doc)
+            a = self._s_toe
+            s_new = a + (1.0 - a) * (s_new - self.toe_off) / (1.0 - self.toe_off)
         hi = self.toe_off if self.domain == STANCE else 1.0
         self.s = min(hi, max(self.s, s_new))
         return self.event

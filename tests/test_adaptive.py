@@ -46,9 +46,10 @@ def test_adaptation_moves_the_estimate_only_for_adaptive_laws(make_env):
         pol = make_policy(law, env)
         assert isinstance(pol, AdaptivePolicy)
         assert np.allclose(pol.p_hat, 1.1 * pol.p_true)  # the deliberate 10 % initial error
-        obs, _ = env.reset(seed=0)
+        obs, _ = env.reset(seed=1)
         pol.reset()
-        for _ in range(500):  # 2.5 s: RSAC adapts only once it leaves its boundary layer (step 348 here)
+        for _ in range(500):  # 2.5 s: RSAC adapts only once it leaves its boundary layer (step 30 on seed 1;
+            # on seed 0 its error stays inside the layer for all 6 strides since stop 37's continuous toe-off phase)
             a, _ = pol.predict(obs)
             obs, _, term, trunc, _ = env.step(a)
             assert not (term or trunc)
@@ -99,10 +100,11 @@ def test_kd_scales_with_the_control_period_so_the_knee_does_not_chatter_at_the_t
 
 def test_rpc_walks_a_1khz_device_loop_because_its_kd_scales_there(make_env):
     """On a loop faster than 200 Hz ``rpc``'s K_d scales with 1/Δt (``kd_scaling="faster"``): with its tabled K_d
-    it fell on seed 0 at stride 6 of a 1 kHz loop (human at 200 Hz; results/STATUS.md "Stop 34")."""
-    env = make_env(subject="S1", control_hz=1000.0, human_hz=200.0, max_strides=8)
+    it falls on a 1 kHz loop (human at 200 Hz) on each of training seeds 100–104 within 9–12 strides, scaled it
+    walks all five 20 strides (stop 37, continuous toe-off phase; results/STATUS.md "Stop 34" and "Stop 37")."""
+    env = make_env(subject="S1", control_hz=1000.0, human_hz=200.0, max_strides=10)
     for scaling, falls in (("faster", False), ("none", True)):
-        doc = run_episode(env, AdaptivePolicy(env, replace(LAWS["rpc"], kd_scaling=scaling)), seed=0)
+        doc = run_episode(env, AdaptivePolicy(env, replace(LAWS["rpc"], kd_scaling=scaling)), seed=103)
         assert doc["fell"] is falls, (scaling, doc["strides"])
 
 

@@ -251,11 +251,12 @@ def test_h19s_comparison_law_walks_the_sine_profile_and_tracks_its_model():
 @pytest.mark.parametrize("policy", ["pushoff-mode", "rmraic-pushoff-mode"])
 def test_mode_aware_push_off_walks_up_a_ramp_where_pushoff_falls(policy):
     """``pushoff-mode`` and ``rmraic-pushoff-mode`` (stop 28): on a ramp up the first stance spring follows
-    the ground angle and the push-off is stronger; on +3° both walk a training seed on which ``pushoff``
-    falls within 5 strides (seed 101; 102 until the stop-29 weight fix)."""
-    kwargs = {"subject": "S1", "terrain": {"type": "slope", "angle_deg": 3}}
-    assert evaluate("pushoff", TT, kwargs, episodes=1, strides=6, seed=101)["summary"]["fall_rate"] == 1.0
-    s = evaluate(policy, TT, kwargs, episodes=1, strides=6, seed=101)["summary"]
+    the ground angle and the push-off is stronger; on +5° both walk a training seed on which ``pushoff``
+    falls within 6 strides (seed 100: with stop 37's continuous toe-off phase ``pushoff`` walks +3° for 6 strides
+    on training seeds 100–111, and falls on +5° on 4 of 100–105, where both mode-aware ankles walk all 6)."""
+    kwargs = {"subject": "S1", "terrain": {"type": "slope", "angle_deg": 5}}
+    assert evaluate("pushoff", TT, kwargs, episodes=1, strides=6, seed=100)["summary"]["fall_rate"] == 1.0
+    s = evaluate(policy, TT, kwargs, episodes=1, strides=6, seed=100)["summary"]
     assert s["fall_rate"] == 0.0 and s["strides_mean"] == 6
     with pytest.raises(ValueError, match="obs_mode=.intent."):
         make_policy(policy, gym.make(TT))
