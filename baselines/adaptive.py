@@ -138,10 +138,12 @@ their K_d because it is not where their chatter comes from, which is the same at
 saturated feedback K_d·sat(s/φ) is bounded at any rate (17–23 N·m at 166 and 200 Hz, scaled or not; falls
 0 / 1, and scaled it tracked worse: knee 0.040 against 0.029 rad), and ``rpc``, whose high-frequency
 torque is its switching term (27 N·m at 200 Hz, and at 166 Hz scaled or not; falls 10 / 3 over 30 strides
-but 6 / 6 of 8 over 100; ``results/STATUS.md``, stop 25). On a *faster* loop ``rpc`` needs the scaled K_d
+but 6 / 6 of 8 over 100; ``results/STATUS.md``, stop 25). On a *faster* loop ``rpc`` scales its K_d
 (``kd_scaling="faster"``) and ``rsc`` must keep its own (``"none"``): 1 kHz device loop, human at 200 Hz, S1
 training seeds 100–104 × 20 strides, falls tabled / scaled: ``rpc`` 4 / 0, ``rsc`` 0 / 3 (with the scaled
-phase-rate low-pass, :meth:`AdaptiveConfig.phase_rate_smoothing_at`; results/STATUS.md "Stop 34")."""
+phase-rate low-pass, :meth:`AdaptiveConfig.phase_rate_smoothing_at`; results/STATUS.md "Stop 34"). With ``rpc``'s
+re-tuned swing Λ (:data:`RPC_SWING_LAM`, stop 38) the tabled K_d walks those five too (0 / 5, as scaled); the
+scaling is kept, as the per-step rule the other laws follow."""
 
 STANCE_GAMMA = 1000.0
 """Re-tuned stance γ of ADC / RSAC / AIC (Table II: 0.01 / 0.1 / 0.1; now equal to the published swing
@@ -171,15 +173,26 @@ Chosen on training seeds only (stance γ 10000; seeds 100–109 × 100 strides, 
 1000 → 10/10 / 0.055, 3000 → 2/10 / 0.035, **10000 → 1/10 / 0.024**, 30000 → 3/10 / 0.029; over 40 strides
 (seeds 100–119) 10000 falls 2/20 (knee 0.0287), as the published 1000 did (2/20, 0.0273)."""
 
+RPC_SWING_LAM = 20.0
+"""RPC's swing Λ (Table II: 10; its K_d 20 kept). With the published Λ the swing knee lands more and more flexed
+as a walk goes on (0.01 → 0.6 rad at the prosthetic heel strike by stride 12, S1 seed 109), the toe scuffs in
+pre-swing and the walker slows until the knee buckles: benchmark seed 0 fell at stride 10 (stop 37). Chosen on
+training seeds only (S1, seeds 100–119 × 40 strides; falls / knee RMSE): Λ 10 → 2/20 / 0.049, 15 → 0/20 / 0.041,
+**20 → 0/20 / 0.038**, 25 → 0/20 / 0.034, 30 → 2/20 / 0.034 (K_d 40 instead: 10/20; Λ 20 with K_d 40: 2/20;
+ε 10: 1/20; ρ 0.05: 14/20). 20 is the middle of the fall-free range. Checked on training seeds, Λ 10 → 20: seeds
+100–109 × 100 strides 1/10 → 0/10 falls (knee 0.050 → 0.038); S2 seeds 100–109 × 40 strides 0/10 → 0/10 (0.036
+→ 0.031); the 166 Hz realistic env, S1 seeds 100–119 × 30 strides, 16/20 → 4/20 (results/STATUS.md "Stop 38")."""
+
 #: A19 Table II, simulation column (stance, non-stance), stance γ of the adaptive laws and AIC's swing γ re-tuned
-#: (above); K_d rate-scaled except for ``rsc`` and ``rpc`` (:data:`GAINS_TUNED_DT`).
+#: (above), RPC's swing Λ re-tuned (:data:`RPC_SWING_LAM`); K_d rate-scaled except for ``rsc`` and ``rpc``
+#: (:data:`GAINS_TUNED_DT`).
 LAWS: dict[str, AdaptiveConfig] = {
     "adc": AdaptiveConfig("adc", DomainGains(40.0, 40.0, STANCE_GAMMA), DomainGains(40.0, 40.0, 1000.0)),
     "rsac": AdaptiveConfig("rsac", DomainGains(40.0, 100.0, RSAC_STANCE_GAMMA, 2.0), DomainGains(40.0, 100.0, 1000.0, 2.0)),
     "aic": AdaptiveConfig("aic", DomainGains(30.0, 40.0, AIC_STANCE_GAMMA), DomainGains(30.0, 40.0, AIC_SWING_GAMMA)),
     "rsc": AdaptiveConfig("rsc", DomainGains(50.0, 50.0, math.inf, 0.5), DomainGains(30.0, 30.0, math.inf, 0.5),
                           kd_scaling="none"),
-    "rpc": AdaptiveConfig("rpc", DomainGains(30.0, 40.0), DomainGains(10.0, 20.0), kd_scaling="faster"),
+    "rpc": AdaptiveConfig("rpc", DomainGains(30.0, 40.0), DomainGains(RPC_SWING_LAM, 20.0), kd_scaling="faster"),
 }
 
 

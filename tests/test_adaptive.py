@@ -98,14 +98,25 @@ def test_kd_scales_with_the_control_period_so_the_knee_does_not_chatter_at_the_t
     assert scaled < 20.0 < unscaled
 
 
-def test_rpc_walks_a_1khz_device_loop_because_its_kd_scales_there(make_env):
-    """On a loop faster than 200 Hz ``rpc``'s K_d scales with 1/Δt (``kd_scaling="faster"``): with its tabled K_d
-    it falls on a 1 kHz loop (human at 200 Hz) on each of training seeds 100–104 within 9–12 strides, scaled it
-    walks all five 20 strides (stop 37, continuous toe-off phase; results/STATUS.md "Stop 34" and "Stop 37")."""
+def test_rpc_walks_where_its_table_ii_swing_gain_falls(make_env):
+    """``rpc``'s re-tuned swing Λ (20; Table II: 10, :data:`RPC_SWING_LAM`): with the published value the swing knee
+    lands more flexed stride after stride and the walker falls undisturbed on seed 0 at stride 10 (stop 37's MDT
+    table); the shipped gain walks it (stop 38: 0 / 20 training seeds × 40 strides against 2 / 20)."""
+    env = make_env(subject="S1", max_strides=12)
+    c = LAWS["rpc"]
+    tabled = replace(c, swing=replace(c.swing, lam=10.0))
+    fell = run_episode(env, AdaptivePolicy(env, tabled), seed=0)
+    assert fell["fell"] and fell["strides"] >= 8, fell["strides"]
+    assert not run_episode(env, AdaptivePolicy(env, c), seed=0)["fell"]
+
+
+def test_rpc_walks_a_1khz_device_loop(make_env):
+    """The shipped ``rpc`` on a 1 kHz device loop (human at 200 Hz; K_d scaled with 1/Δt there, ``kd_scaling="faster"``,
+    and the reference's phase-rate low-pass scaled): it walks (training seeds 100–104 × 20 strides: 0 / 5 falls;
+    results/STATUS.md "Stop 34" and "Stop 38")."""
     env = make_env(subject="S1", control_hz=1000.0, human_hz=200.0, max_strides=10)
-    for scaling, falls in (("faster", False), ("none", True)):
-        doc = run_episode(env, AdaptivePolicy(env, replace(LAWS["rpc"], kd_scaling=scaling)), seed=103)
-        assert doc["fell"] is falls, (scaling, doc["strides"])
+    doc = run_episode(env, make_policy("rpc", env), seed=103)
+    assert not doc["fell"] and doc["strides"] == 10
 
 
 def test_bad_adaptive_configs_are_rejected():
