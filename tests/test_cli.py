@@ -183,3 +183,19 @@ def test_phase_consistency_script_compares_device_and_geometric_phase():
     geo = [float(c[1]) for c in rows]
     assert geo[-1] > geo[0] + 0.3 and all(b >= a for a, b in zip(geo, geo[1:]))  # monotone over the stance
     assert "mean device − geometric phase:" in r.stdout
+
+
+def test_adaptive_sweep_script_reports_each_variant_and_rejects_unknown_overrides():
+    """``scripts/adaptive_sweep.py`` (tuning tool): one line per variant with its falls; a misspelt override is a clear
+    error naming what is allowed."""
+    from pathlib import Path
+
+    script = Path(__file__).resolve().parents[1] / "scripts" / "adaptive_sweep.py"
+    ok = subprocess.run([sys.executable, str(script), "--law", "rsc", "--seeds", "0", "--strides", "1",
+                         "--variants", '{"a": {}, "b": {"swing": {"lam": 20.0}}}'], capture_output=True, text=True)
+    assert ok.returncode == 0, ok.stderr
+    lines = [ln for ln in ok.stdout.splitlines() if ln.startswith("rsc ")]
+    assert [ln.split(":")[0] for ln in lines] == ["rsc a", "rsc b"] and all("falls 0/1" in ln for ln in lines)
+    bad = subprocess.run([sys.executable, str(script), "--law", "rsc", "--seeds", "0", "--strides", "1",
+                          "--variants", '{"a": {"swing": {"lamda": 20.0}}}'], capture_output=True, text=True)
+    assert bad.returncode != 0 and "lam" in bad.stderr and "takes a dict" in bad.stderr
