@@ -191,11 +191,14 @@ def test_adaptive_sweep_script_reports_each_variant_and_rejects_unknown_override
     from pathlib import Path
 
     script = Path(__file__).resolve().parents[1] / "scripts" / "adaptive_sweep.py"
-    ok = subprocess.run([sys.executable, str(script), "--law", "rsc", "--seeds", "0", "--strides", "1",
-                         "--variants", '{"a": {}, "b": {"swing": {"lam": 20.0}}}'], capture_output=True, text=True)
+
+    def sweep(variants: str) -> subprocess.CompletedProcess:
+        return subprocess.run([sys.executable, str(script), "--law", "rsc", "--seed", "0", "--episodes", "1",
+                               "--strides", "1", "--variants", variants], capture_output=True, text=True)
+
+    ok = sweep('{"a": {}, "b": {"swing": {"lam": 20.0}}}')
     assert ok.returncode == 0, ok.stderr
     lines = [ln for ln in ok.stdout.splitlines() if ln.startswith("rsc ")]
     assert [ln.split(":")[0] for ln in lines] == ["rsc a", "rsc b"] and all("falls 0/1" in ln for ln in lines)
-    bad = subprocess.run([sys.executable, str(script), "--law", "rsc", "--seeds", "0", "--strides", "1",
-                          "--variants", '{"a": {"swing": {"lamda": 20.0}}}'], capture_output=True, text=True)
+    bad = sweep('{"a": {"swing": {"lamda": 20.0}}}')
     assert bad.returncode != 0 and "lam" in bad.stderr and "takes a dict" in bad.stderr
