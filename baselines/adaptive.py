@@ -25,12 +25,9 @@ zero, ``v = q̇`` and ``v̇ = q̈`` there, with q̈ of the socket from the IMU (
 differenced gyro; ``socket_accel=False`` takes it as 0, as H19's eq. 18 does). The socket's linear
 position and velocity do not enter (Galilean invariance) and are set to zero.
 
-Regressor: Pinocchio's joint-torque regressor ``Y_R(q, q̇, q̈)`` (``τ = Y_R π`` for the 10 inertial
-parameters per body) is linear in q̈ and quadratic in q̇; with Christoffel-symbol Coriolis terms
-``C(q, q̇)v = [b(q̇ + v) − b(q̇ − v)] / 4`` for ``b(w) = C(q, w) w`` (symmetry of the Christoffel symbols),
-so ``Y(q, q̇, v, v̇) = Y_R(q, 0, v̇) + [Y_R(q, q̇+v, 0) − Y_R(q, q̇−v, 0)] / 4`` (gravity sits in the first
-term only). The parameters are those of the shank and foot (the only bodies the knee and ankle rows
-see) plus the reflected motor inertias: 22 entries, of which the planar motion excites 10.
+Regressor: :class:`~prosthenv.baselines.regressor.SlotineLiRegressor` (Pinocchio's joint-torque regressor with
+Christoffel-symbol Coriolis terms). The parameters are those of the shank and foot (the only bodies the knee and
+ankle rows see) plus the reflected motor inertias: 22 entries, of which the planar motion excites 10.
 
 Gains: A19 Table II (simulation column), per domain (stance / swing from the device's domain
 estimate), as the defaults in :data:`LAWS`; the initial estimate is deliberately off by
@@ -46,10 +43,10 @@ from typing import Any
 
 import gymnasium as gym
 import numpy as np
-import pinocchio as pin
 
 from prosthenv.baselines.desired import DesiredJoints
 from prosthenv.baselines.pd import PDConfig
+from prosthenv.baselines.regressor import SlotineLiRegressor, true_parameters
 from prosthenv.envs.observation import index
 from prosthenv.model.pinocchio_model import prosthesis_model
 from prosthenv.params import GRAVITY
@@ -194,33 +191,6 @@ LAWS: dict[str, AdaptiveConfig] = {
                           kd_scaling="none"),
     "rpc": AdaptiveConfig("rpc", DomainGains(30.0, 40.0), DomainGains(RPC_SWING_LAM, 20.0), kd_scaling="faster"),
 }
-
-
-def true_parameters(model: pin.Model, joints: tuple[int, ...] = (4, 5)) -> np.ndarray:
-    """Inertial parameters (Pinocchio order, 10 per body) of the bodies the powered ``joints`` carry,
-    then those joints' reflected motor inertias (armature)."""
-    first = min(joints)
-    return np.concatenate([model.inertias[j].toDynamicParameters() for j in range(first, model.njoints)]
-                          + [model.armature[[model.joints[j].idx_v for j in joints]]])
-
-
-class SlotineLiRegressor:
-    """``Y(q, q̇, v, v̇)`` rows of the powered ``joints`` (Pinocchio joint ids; default: knee and ankle of
-    the transfemoral subsystem, 2 × 22) — columns as :func:`true_parameters`."""
-
-    def __init__(self, model: pin.Model, joints: tuple[int, ...] = (4, 5)) -> None:
-        self.model, self.data = model, model.createData()
-        self._z = np.zeros(model.nv)
-        self._rows = [model.joints[j].idx_v for j in joints]
-        self._cols = slice(10 * (min(joints) - 1), 10 * (model.njoints - 1))
-
-    def _reg(self, q: np.ndarray, v: np.ndarray, a: np.ndarray) -> np.ndarray:
-        return pin.computeJointTorqueRegressor(self.model, self.data, q, v, a)[self._rows, self._cols]
-
-    def __call__(self, q: np.ndarray, qd: np.ndarray, v: np.ndarray, vd: np.ndarray) -> np.ndarray:
-        Y = self._reg(q, self._z, vd).copy()
-        Y += 0.25 * (self._reg(q, qd + v, self._z) - self._reg(q, qd - v, self._z))
-        return np.hstack([Y, np.diag(vd[self._rows])])
 
 
 def sat(x: np.ndarray) -> np.ndarray:

@@ -93,9 +93,10 @@ class PushOffPolicy:
     """Ankle-only (the transtibial id); stateless. Swing: :class:`~prosthenv.baselines.pd.PDPolicy`."""
 
     def __init__(self, env: gym.Env, config: PushOffConfig = PUSHOFF) -> None:
-        if env.action_space.shape != (1,) or getattr(env.unwrapped, "sea_enabled", False):
+        sea_motor = bool(getattr(env.unwrapped, "sea_enabled", False))
+        if env.action_space.shape != (1,) or sea_motor:
             raise ValueError(f"pushoff commands the transtibial ankle alone (action shape (1,)), got "
-                             f"{env.action_space.shape}{' (a SEA motor torque)' if getattr(env.unwrapped, 'sea_enabled', False) else ''}; "
+                             f"{env.action_space.shape}{' (a SEA motor torque)' if sea_motor else ''}; "
                              "use prosthenv/TranstibialWalk-v0 without the SEA or with sea_command='torque'")
         self.config = config
         self._swing = PDPolicy(env)

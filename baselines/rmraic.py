@@ -19,7 +19,7 @@ with φ_d the reference ankle angle at the device's phase and τ_ext the ground 
 
 ``λ'''² = K_d/I_d − λ'²`` (the printed (A7)/(A14) have λ''² — a typo, see the reference notes); ẋ, ẏ do
 not enter (the first two columns of C vanish) and are 0; θ, θ̇ are the socket IMU's pitch and rate.
-The regressor is the Slotine–Li regressor of :mod:`prosthenv.baselines.adaptive` (foot parameters and
+The regressor is the Slotine–Li regressor of :mod:`prosthenv.baselines.regressor` (foot parameters and
 the reflected motor inertia), ``θ̂(0) = 1.1 θ`` (H19: a 10 % initial error), ``γ̂(0) = 0``. ``G_e = 0``: our
 device has no parallel spring (H19 gives no formula for theirs).
 
@@ -90,7 +90,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-from prosthenv.baselines.adaptive import SlotineLiRegressor, true_parameters
+from prosthenv.baselines.regressor import SlotineLiRegressor, true_parameters
 from prosthenv.baselines.desired import DesiredJoints
 from prosthenv.baselines.pushoff import PUSHOFF, PUSHOFF_MODE, PushOffConfig, StanceSprings
 from prosthenv.envs.observation import index

@@ -150,7 +150,7 @@ PIN_NAMES = ("m", "m·c_x", "m·c_y", "m·c_z", "I_xx", "I_xy", "I_yy", "I_xz", 
 
 
 def param_names(bodies: tuple[str, ...], joints: tuple[str, ...]) -> list[str]:
-    """Labels of :func:`prosthenv.baselines.adaptive.true_parameters` entries (Pinocchio order)."""
+    """Labels of :func:`prosthenv.baselines.regressor.true_parameters` entries (Pinocchio order)."""
     return [f"{b} {n}" for b in bodies for n in PIN_NAMES] + [f"{j} armature" for j in joints]
 
 

@@ -8,8 +8,8 @@ import pinocchio as pin
 import pytest
 
 from prosthenv.baselines import AdaptiveConfig, AdaptivePolicy, make_policy
-from prosthenv.baselines.adaptive import (GAINS_TUNED_DT, LAW_NAMES, LAWS, DomainGains, SlotineLiRegressor,
-                                         true_parameters)
+from prosthenv.baselines.adaptive import GAINS_TUNED_DT, LAW_NAMES, LAWS, DomainGains
+from prosthenv.baselines.regressor import SlotineLiRegressor, true_parameters
 from prosthenv.evaluate import evaluate, run_episode
 from prosthenv.model.pinocchio_model import prosthesis_model
 from prosthenv.params import build_body, make_subject
