@@ -84,6 +84,7 @@ class AdaptiveConfig:
     log_every: int = 10  # control steps between logged estimates
     ankle: str = "pd"  # "pd": the ankle is the `pd` baseline's PD (as A19's hardware); "law": the ankle too
     kd_scaling: str = "per-step"  # how K_d follows the control period: "per-step", "faster" or "none" (:meth:`gains_at`)
+    swing_lam_scaling: str = "slower"  # how the swing Λ follows a slower control period: "slower" or "none" (:meth:`gains_at`)
 
     def __post_init__(self) -> None:
         if self.law not in LAW_NAMES:
@@ -95,6 +96,8 @@ class AdaptiveConfig:
             raise ValueError(f"ankle must be 'pd' or 'law', got {self.ankle!r}")
         if self.kd_scaling not in KD_SCALINGS:
             raise ValueError(f"kd_scaling must be one of {KD_SCALINGS}, got {self.kd_scaling!r}")
+        if self.swing_lam_scaling not in LAM_SCALINGS:
+            raise ValueError(f"swing_lam_scaling must be one of {LAM_SCALINGS}, got {self.swing_lam_scaling!r}")
         if self.law in ("rsac", "rsc") and (self.stance.phi <= 0 or self.swing.phi <= 0):
             raise ValueError(f"{self.law} needs a boundary layer phi > 0 in both domains")
 
@@ -102,13 +105,19 @@ class AdaptiveConfig:
         """Per-domain gains at the control period ``dt`` [s], keyed by ``stance`` (exactly the tabled gains at
         200 Hz, :data:`GAINS_TUNED_DT`). :attr:`kd_scaling` "per-step": K_d · GAINS_TUNED_DT / dt on any loop,
         so that K_d·Δt/J, the knee loop's per-step damping, is the one tuned; "faster": the same on a loop
-        faster than 200 Hz only (K_d as tabled on a slower one); "none": K_d as tabled."""
+        faster than 200 Hz only (K_d as tabled on a slower one); "none": K_d as tabled.
+        :attr:`swing_lam_scaling` "slower": on a loop slower than 200 Hz the swing Λ · GAINS_TUNED_DT / dt, so that
+        Λ·Δt, the per-step damping of the law's inertial term ``M v̇_r ∋ −M Λ ė`` (A19 eq. 12), is the one tuned
+        (:data:`LAM_SCALINGS`); as tabled on a faster loop and in stance; "none": as tabled."""
         if dt <= 0.0:
             raise ValueError(f"control period must be > 0, got {dt}")
         r = GAINS_TUNED_DT / dt
-        if self.kd_scaling == "none" or (self.kd_scaling == "faster" and r <= 1.0):
-            return {True: self.stance, False: self.swing}
-        return {stance: replace(g, kd=g.kd * r) for stance, g in ((True, self.stance), (False, self.swing))}
+        gains = {True: self.stance, False: self.swing}
+        if not (self.kd_scaling == "none" or (self.kd_scaling == "faster" and r <= 1.0)):
+            gains = {stance: replace(g, kd=g.kd * r) for stance, g in gains.items()}
+        if self.swing_lam_scaling == "slower" and r < 1.0:
+            gains[False] = replace(gains[False], lam=gains[False].lam * r)
+        return gains
 
     def phase_rate_smoothing_at(self, dt: float) -> float:
         """``DesiredJoints``' phase-rate low-pass gain per control step at the period ``dt`` [s]: 0.2 (its
@@ -120,6 +129,19 @@ class AdaptiveConfig:
 
 LAW_NAMES = ("adc", "rsac", "aic", "rsc", "rpc")
 KD_SCALINGS = ("per-step", "faster", "none")
+LAM_SCALINGS = ("slower", "none")
+"""How the swing Λ follows the control period (:attr:`AdaptiveConfig.swing_lam_scaling`). With K_d scaled per step,
+``aic`` and ``rsac`` still fell on the thesis's 166 Hz loop, and the sensors are not why: S1 training seeds 100–109 ×
+100 strides (``python scripts/adaptive_sweep.py --law L --seed 100 --episodes 10 --strides 100 --env-kwargs ...``),
+falls with the tabled swing Λ: 166 Hz with ideal sensors ``aic`` 5/10, ``rsac`` 7/10; 200 Hz with the realistic
+sensors 0/10 and 0/10. The law's inertial term ``M v̇_r`` carries ``−M Λ ė``, a damping whose per-step size is Λ·Δt;
+"slower" keeps it (swing Λ × 200 Hz / rate: at 166 Hz ``aic`` 30 → 25, ``rsac`` 40 → 33.3). On
+``TransfemoralWalkRealistic-v0`` (166 Hz and the sensors), same seeds, falls / knee RMSE, tabled → "slower":
+``aic`` 10/10 → 0/10 / 0.0155, ``rsac`` 6/10 → 2/10 / 0.0337 (a fixed Λ 20 / 25 instead: 0/10 / 0.0164, 1/10; Λ·Δt²
+kept instead: 0/10 / 0.0178, 2/10). Stance keeps its Λ: lowering the swing Λ alone removes the falls. ``adc`` keeps
+its swing Λ ("none"): it walks those seeds either way and tracks better as tabled (0/10 / 0.0240 against 0/10 /
+0.0255). ``rsc`` and ``rpc`` keep theirs, as they keep their K_d on a slower loop (:data:`GAINS_TUNED_DT`): both walk
+the realistic suite without a fall (results/STATUS.md "Stop 39")."""
 PHASE_RATE_SMOOTHING = 0.2  # DesiredJoints' phase-rate low-pass per 5 ms control step (its default)
 
 GAINS_TUNED_DT = 1.0 / 200.0
@@ -128,7 +150,7 @@ per-step damping K_d·Δt/J is close to the discrete-time limit: at the thesis's
 the knee torque alternate sign from step to step. High-frequency knee torque, ``python scripts/rate_probe.py
 --loop ideal --control-hz 166.667 --seeds 0-1 --strides 3``: ``aic`` 40 N·m and ``rsac`` 45 N·m (200 Hz:
 5 and 6), and ``aic`` falls on 3 of 3 training seeds even with ideal sensors. ``kd_scaling="per-step"`` multiplies
-K_d by Δt₀/Δt (at 200 Hz exactly 1; Λ, γ, φ kept — scaling Λ as well tracked worse and fell more): ``aic`` 15,
+K_d by Δt₀/Δt (at 200 Hz exactly 1; γ, φ kept — scaling Λ in both domains as well tracked worse and fell more; the swing Λ alone: :data:`LAM_SCALINGS`, stop 39): ``aic`` 15,
 ``rsac`` 10 N·m. On ``TransfemoralWalkRealistic-v0`` (166 Hz, the thesis's sensors), S1 training seeds
 100–114 × 30 strides, falls without / with it: ``aic`` 14 / 2, ``rsac`` 10 / 4, ``adc`` 2 / 2. Two laws keep
 their K_d because it is not where their chatter comes from, which is the same at 200 Hz: ``rsc``, whose
@@ -184,12 +206,14 @@ training seeds only (S1, seeds 100–119 × 40 strides; falls / knee RMSE): Λ 1
 #: (above), RPC's swing Λ re-tuned (:data:`RPC_SWING_LAM`); K_d rate-scaled except for ``rsc`` and ``rpc``
 #: (:data:`GAINS_TUNED_DT`).
 LAWS: dict[str, AdaptiveConfig] = {
-    "adc": AdaptiveConfig("adc", DomainGains(40.0, 40.0, STANCE_GAMMA), DomainGains(40.0, 40.0, 1000.0)),
+    "adc": AdaptiveConfig("adc", DomainGains(40.0, 40.0, STANCE_GAMMA), DomainGains(40.0, 40.0, 1000.0),
+                          swing_lam_scaling="none"),
     "rsac": AdaptiveConfig("rsac", DomainGains(40.0, 100.0, RSAC_STANCE_GAMMA, 2.0), DomainGains(40.0, 100.0, 1000.0, 2.0)),
     "aic": AdaptiveConfig("aic", DomainGains(30.0, 40.0, AIC_STANCE_GAMMA), DomainGains(30.0, 40.0, AIC_SWING_GAMMA)),
     "rsc": AdaptiveConfig("rsc", DomainGains(50.0, 50.0, math.inf, 0.5), DomainGains(30.0, 30.0, math.inf, 0.5),
-                          kd_scaling="none"),
-    "rpc": AdaptiveConfig("rpc", DomainGains(30.0, 40.0), DomainGains(RPC_SWING_LAM, 20.0), kd_scaling="faster"),
+                          kd_scaling="none", swing_lam_scaling="none"),
+    "rpc": AdaptiveConfig("rpc", DomainGains(30.0, 40.0), DomainGains(RPC_SWING_LAM, 20.0), kd_scaling="faster",
+                          swing_lam_scaling="none"),
 }
 
 

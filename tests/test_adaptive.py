@@ -80,9 +80,10 @@ def test_kd_scales_with_the_control_period_so_the_knee_does_not_chatter_at_the_t
     c = LAWS["aic"]
     assert c.gains_at(GAINS_TUNED_DT) == {True: c.stance, False: c.swing}
     assert c.gains_at(0.006)[True].kd == pytest.approx(c.stance.kd * 5 / 6)
-    assert c.gains_at(0.006)[False].lam == c.swing.lam
+    assert c.gains_at(0.006)[False].lam == pytest.approx(c.swing.lam * 5 / 6)  # swing Λ·Δt kept on a slower loop
+    assert c.gains_at(0.006)[True].lam == c.stance.lam and c.gains_at(0.001)[False].lam == c.swing.lam
     for kept in ("rsc", "rpc"):  # saturated feedback / switching term: K_d is not their chatter
-        assert LAWS[kept].gains_at(0.006)[True] == LAWS[kept].stance
+        assert LAWS[kept].gains_at(0.006) == {True: LAWS[kept].stance, False: LAWS[kept].swing}
     assert LAWS["rpc"].gains_at(0.001)[False].kd == pytest.approx(LAWS["rpc"].swing.kd * 5)  # faster loop: scaled
     assert LAWS["rsc"].gains_at(0.001)[True] == LAWS["rsc"].stance
     assert c.gains_at(0.001)[True].kd == pytest.approx(c.stance.kd * 5)
@@ -96,6 +97,17 @@ def test_kd_scales_with_the_control_period_so_the_knee_does_not_chatter_at_the_t
     scaled = _knee_torque_chatter(env, AdaptivePolicy(env, r), seed=0)
     unscaled = _knee_torque_chatter(env, AdaptivePolicy(env, replace(r, kd_scaling="none")), seed=0)
     assert scaled < 20.0 < unscaled
+
+
+def test_rsac_keeps_its_swing_damping_per_step_on_the_thesis_rate(make_env):
+    """On the 166 Hz loop (ideal sensors) ``rsac``'s swing Λ scales to 33.3 (Λ·Δt kept, :data:`LAM_SCALINGS`). With the
+    tabled 40 it falls on training seed 106 at stride 20; scaled it walks (seeds 100–109 × 100 strides: 7/10 → 1/10)."""
+    env = make_env(subject="S1", control_hz=1000.0 / 6, max_strides=24)
+    c = LAWS["rsac"]
+    fell = run_episode(env, AdaptivePolicy(env, replace(c, swing_lam_scaling="none")), seed=106)
+    assert fell["fell"] and fell["strides"] >= 15, fell["strides"]
+    walked = run_episode(env, AdaptivePolicy(env, c), seed=106)
+    assert not walked["fell"] and walked["strides"] == 24
 
 
 def test_rpc_walks_where_its_table_ii_swing_gain_falls(make_env):
@@ -126,6 +138,8 @@ def test_bad_adaptive_configs_are_rejected():
         AdaptiveConfig("rsc", DomainGains(1, 1, math.inf, 0.0), DomainGains(1, 1, math.inf, 0.5))
     with pytest.raises(ValueError, match="kd_scaling must be one of"):
         AdaptiveConfig("adc", DomainGains(1, 1), DomainGains(1, 1), kd_scaling="always")
+    with pytest.raises(ValueError, match="swing_lam_scaling must be one of"):
+        AdaptiveConfig("adc", DomainGains(1, 1), DomainGains(1, 1), swing_lam_scaling="faster")
     with pytest.raises(ValueError, match="lam > 0"):
         AdaptiveConfig("adc", DomainGains(-1, 1), DomainGains(1, 1))
 
