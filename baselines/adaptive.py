@@ -138,7 +138,9 @@ sensors 0/10 and 0/10. The law's inertial term ``M v̇_r`` carries ``−M Λ ė`
 "slower" keeps it (swing Λ × 200 Hz / rate: at 166 Hz ``aic`` 30 → 25, ``rsac`` 40 → 33.3). On
 ``TransfemoralWalkRealistic-v0`` (166 Hz and the sensors), same seeds, falls / knee RMSE, tabled → "slower":
 ``aic`` 10/10 → 0/10 / 0.0155, ``rsac`` 6/10 → 2/10 / 0.0337 (a fixed Λ 20 / 25 instead: 0/10 / 0.0164, 1/10; Λ·Δt²
-kept instead: 0/10 / 0.0178, 2/10). Stance keeps its Λ: lowering the swing Λ alone removes the falls. ``adc`` keeps
+kept instead: 0/10 / 0.0178, 2/10). The cost: on S2 (same env and seeds) ``rsac`` walks either way and tracks worse
+with the rule (0/10 / 0.0209 tabled, 0/10 / 0.0314 scaled). Stance keeps its Λ: lowering the swing Λ alone removes
+the falls. ``adc`` keeps
 its swing Λ ("none"): it walks those seeds either way and tracks better as tabled (0/10 / 0.0240 against 0/10 /
 0.0255). ``rsc`` and ``rpc`` keep theirs, as they keep their K_d on a slower loop (:data:`GAINS_TUNED_DT`): both walk
 the realistic suite without a fall (results/STATUS.md "Stop 39")."""
