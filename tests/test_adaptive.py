@@ -99,14 +99,18 @@ def test_kd_scales_with_the_control_period_so_the_knee_does_not_chatter_at_the_t
     assert scaled < 20.0 < unscaled
 
 
+def _tabled_and_shipped(env, tabled: AdaptiveConfig, shipped: AdaptiveConfig, seed: int) -> tuple[dict, dict]:
+    """One episode each of a law's published configuration and of the shipped one, on the same seed."""
+    return tuple(run_episode(env, AdaptivePolicy(env, c), seed=seed) for c in (tabled, shipped))
+
+
 def test_rsac_keeps_its_swing_damping_per_step_on_the_thesis_rate(make_env):
     """On the 166 Hz loop (ideal sensors) ``rsac``'s swing Λ scales to 33.3 (Λ·Δt kept, :data:`LAM_SCALINGS`). With the
     tabled 40 it falls on training seed 106 at stride 20; scaled it walks (seeds 100–109 × 100 strides: 7/10 → 1/10)."""
     env = make_env(subject="S1", control_hz=1000.0 / 6, max_strides=24)
     c = LAWS["rsac"]
-    fell = run_episode(env, AdaptivePolicy(env, replace(c, swing_lam_scaling="none")), seed=106)
+    fell, walked = _tabled_and_shipped(env, replace(c, swing_lam_scaling="none"), c, seed=106)
     assert fell["fell"] and fell["strides"] >= 15, fell["strides"]
-    walked = run_episode(env, AdaptivePolicy(env, c), seed=106)
     assert not walked["fell"] and walked["strides"] == 24
 
 
@@ -116,10 +120,9 @@ def test_rpc_walks_where_its_table_ii_swing_gain_falls(make_env):
     table); the shipped gain walks it (stop 38: 0 / 20 training seeds × 40 strides against 2 / 20)."""
     env = make_env(subject="S1", max_strides=12)
     c = LAWS["rpc"]
-    tabled = replace(c, swing=replace(c.swing, lam=10.0))
-    fell = run_episode(env, AdaptivePolicy(env, tabled), seed=0)
+    fell, walked = _tabled_and_shipped(env, replace(c, swing=replace(c.swing, lam=10.0)), c, seed=0)
     assert fell["fell"] and fell["strides"] >= 8, fell["strides"]
-    assert not run_episode(env, AdaptivePolicy(env, c), seed=0)["fell"]
+    assert not walked["fell"]
 
 
 def test_rpc_walks_a_1khz_device_loop(make_env):
