@@ -45,19 +45,28 @@ reference trajectory,
 
     stance:  I_s φ̈_m + B φ̇_m + K(s) (φ_m − θ(s)) = τ_ext,   (K, θ) = (K_1, θ_1) for s < s_po, else (K_2, θ_2)
 
-with ``pushoff``'s K_1, θ_1, K_2, θ_2, s_po and damping B, and I_s = ``pushoff_inertia`` = 0.2 kg·m² (the
-model must follow the switch at s_po within the push-off: I_s = 2 left the walker stalling, 8 / 8 sine
-falls on training seeds 100–107; 0.1 and 0.2 walked 8 / 8); swing keeps eq. 11 about the reference. The
-tracking law (eqs. 16–23) is unchanged: the ankle is made to behave like the push-off springs by model-
-reference adaptive control, so H19's tracking claim is measured against that model.
+with ``pushoff``'s K_1, θ_1, K_2, θ_2, s_po and damping B; swing keeps eq. 11 about the reference. The
+tracking law (eqs. 16–23) is H19's, so H19's tracking claim is measured against that model, with two changes in
+stance (results/STATUS.md "Stop 40"):
+
+* I_s is the drive chain's own inertia, the foot plus the motor's load-side inertia (``pushoff_inertia="drive"``,
+  0.108 kg·m²; until stop 40 a fixed 0.2). With I_s equal to the inertia in the law's model, eq. 18's
+  ``M τ_ext / I_s`` and the ground feed-forward ``−τ_ext`` cancel;
+* eq. 18's ``λ'''² (φ − φ_m)`` term is dropped in stance (``stance_lam3=False``). With it the model's stiffness acts
+  on φ_m instead of φ, and the stance torque becomes ``−τ_ext`` plus feedback on φ − φ_m: an integrator closed
+  around the ground reaction, which a series spring's lag turns into a 12 Hz oscillation (stops 34, 36).
+
+So the stance law renders the springs, ``τ ≈ −B φ̇ − K (φ − θ) + u_R``, and the ankle follows the model because it
+is the model. The error dynamics become the model's own, ``I_s ë + B ė + K e = 0`` (modulo θ̂'s error and the
+shank's acceleration).
 ``rmraic-pushoff-mode`` (:data:`RMRAIC_PUSHOFF_MODE`) takes ``pushoff-mode``'s springs instead (uphill: θ_1 + α
 and a stronger push-off; ``obs_mode="intent"``, so no SEA); on level ground it equals ``rmraic-pushoff``.
 
-With the SEA and the motor-torque action (``sea=True``) the law's ankle torque is the spring-moment command of
-an inner motor loop (:class:`SEAInnerLoop`): ``θ_L* = φ + atan(τ*/(K_s r²))`` (eq. 7 inverted), ``T_m = (τ* + k_p(θ_L* − θ_L)
-+ k_d(φ̇ − θ̇_L)) / (η N)`` — the motor position loop drives the spring deflection. With
-``sea_command="torque"`` the law's torque is the action and the device's loop
-(:class:`prosthenv.sea.SpringTorqueLoop`) renders it.
+With the SEA and the motor-torque action (``sea=True``) the law's model carries the motor's load-side inertia (below
+the 15–21 Hz spring–motor mode the motor moves with the foot), and its ankle torque is the command of an inner
+motor loop (:class:`SEAInnerLoop`): ``θ_L* = φ + atan(τ*/(K_s r²))`` (eq. 7 inverted), ``T_m = (τ* + k_p(θ_L* − θ_L)
++ k_d(φ̇ − θ̇_L)) / (η N)``. With ``sea_command="torque"`` the law's torque is the action, the device's loop
+(:class:`prosthenv.sea.SpringTorqueLoop`) renders it, and the law's model is the bare foot.
 
 At another control rate the law runs unchanged, except that the phase-rate low-pass of the reference
 (:class:`prosthenv.baselines.desired.DesiredJoints`) is scaled with the control period
@@ -89,6 +98,7 @@ from typing import Any
 
 import gymnasium as gym
 import numpy as np
+import pinocchio as pin
 
 from prosthenv.baselines.regressor import SlotineLiRegressor, true_parameters
 from prosthenv.baselines.desired import DesiredJoints
@@ -128,7 +138,13 @@ class RMRAICConfig:
     log_every: int = 10
     phase_rate_smoothing: float = 0.2  # ours: DesiredJoints' phase-rate low-pass per 5 ms, scaled with Δt (below)
     pushoff: PushOffConfig | None = None  # ours: stance reference model = ``pushoff``'s springs and damping
-    pushoff_inertia: float = 0.2  # ours: I_d of that stance model [kg·m²]
+    #: ours: I_s of that stance model [kg·m²], or "drive": the drive chain's own inertia, the foot about the ankle
+    #: plus the motor's load-side inertia (0.108 kg·m²; the ankle's inertia below the SEA's spring–motor mode)
+    pushoff_inertia: float | str = 0.2
+    #: ours: H19 eq. 18's λ'''²(φ − φ_m) term in the stance model. With it the model's stiffness acts on φ_m, and with
+    #: I_s equal to the ankle's inertia the stance law reduces to −τ_ext plus feedback on φ − φ_m (ground-moment
+    #: cancellation); without it (``rmraic-pushoff``) the stiffness acts on φ and the law renders the springs.
+    stance_lam3: bool = True
     #: "h19": RMRAIC, eqs. 16–23; "a18": the earlier controller of Azimi et al. 2018 (H19 eqs. 25–29) — the
     #: Slotine–Li reference acceleration φ̈_m − λ'(φ̇ − φ̇_m), the measured ground moment fed back (−Jᵀ F_e), a
     #: fixed robust gain Γ_D sat(s/Φ), and adaptation on the dead-zoned s_Δ = s − Φ sat(s/Φ) (module doc).
@@ -150,13 +166,23 @@ class RMRAICConfig:
                 raise ValueError(f"RMRAIC {k} must be > 0, got {getattr(self, k)}")
         models = [(self.stiffness, self.inertia)]
         if self.pushoff is not None:
-            if self.pushoff_inertia <= 0:
+            if isinstance(self.pushoff_inertia, str):
+                if self.pushoff_inertia != "drive":
+                    raise ValueError(f"RMRAIC pushoff_inertia must be a number > 0 or 'drive', "
+                                     f"got {self.pushoff_inertia!r}")
+            elif self.pushoff_inertia <= 0:
                 raise ValueError(f"RMRAIC pushoff_inertia must be > 0, got {self.pushoff_inertia}")
-            models += [(k, self.pushoff_inertia) for k in self.pushoff.stiffnesses]
-        for k, i in models:
-            if k / i < self.lam**2:
-                raise ValueError(f"RMRAIC needs K_d/I_d >= λ'² (complex or double poles −λ' ± iλ''', eqs. 12–14); "
-                                 f"got K_d {k}, I_d {i}, λ' {self.lam}")
+            else:
+                models += [(k, self.pushoff_inertia) for k in self.pushoff.stiffnesses]
+        check_reference_models(models, self.lam)
+
+
+def check_reference_models(models: list[tuple[float, float]], lam: float) -> None:
+    """Each (K_d, I_d) of the reference model must give H19's poles −λ' ± iλ''' (eqs. 12–14): K_d/I_d ≥ λ'²."""
+    for k, i in models:
+        if k / i < lam**2:
+            raise ValueError(f"RMRAIC needs K_d/I_d >= λ'² (complex or double poles −λ' ± iλ''', eqs. 12–14); "
+                             f"got K_d {k}, I_d {i}, λ' {lam}")
 
 
 #: The earlier controller of Azimi et al. 2018 with the numbers H19 compared against (Sec. 4.3: Γ_D = 20, Φ_A = 0.1,
@@ -176,9 +202,20 @@ RMRAIC_H19 = RMRAICConfig(inertia=20.0, damping=120.0, stiffness=196.2, lam=3.0,
                           gamma_max=math.inf, ground_feedforward=False, adapt_in_stance=True)
 
 #: ``rmraic`` whose stance reference model is ``pushoff``'s two springs (ours; results/STATUS.md "Stop 28").
-RMRAIC_PUSHOFF = RMRAICConfig(pushoff=PUSHOFF)
+#: Its stance model has the drive's inertia and is rendered (no stance λ''' term), and the SEA's deflection damping
+#: is 15 (results/STATUS.md "Stop 40"; S1 training seeds 108–119 × 10 strides, the SEA in the loop, RMS |φ − φ_m|
+#: after stride 1: k_d 12 0.0199, 15 0.0165, 20 0.0243, each 0 / 12 falls).
+RMRAIC_PUSHOFF = RMRAICConfig(pushoff=PUSHOFF, pushoff_inertia="drive", stance_lam3=False, sea_kd=15.0)
 #: ``rmraic-pushoff`` whose stance model follows ``pushoff-mode``'s uphill rule (needs ``obs_mode="intent"``).
-RMRAIC_PUSHOFF_MODE = RMRAICConfig(pushoff=PUSHOFF_MODE)
+RMRAIC_PUSHOFF_MODE = replace(RMRAIC_PUSHOFF, pushoff=PUSHOFF_MODE)
+
+
+def drive_inertia(model: pin.Model, device: Any) -> float:
+    """The drive chain's inertia about the ankle [kg·m²]: the foot's (the ankle's diagonal of M(q), independent of q
+    for the last joint of the chain) plus the motor's load-side inertia ``device.sea_inertia`` — the stiff drive's
+    armature, or the SEA's motor, which moves with the foot below the spring–motor mode."""
+    m = pin.crba(model, model.createData(), pin.neutral(model))[ANKLE_JOINT - 1, ANKLE_JOINT - 1]
+    return float(m - model.armature[ANKLE_JOINT - 1] + device.sea_inertia)
 
 
 class SEAInnerLoop:
@@ -209,6 +246,10 @@ class RMRAICPolicy:
                              f"(got action space {env.action_space})")
         self.config = c = config or RMRAICConfig()
         self.model = transtibial_prosthesis_model(u.controller_body_model)
+        if getattr(u, "sea_enabled", False):
+            # The law commands the SEA's motor: below the spring–motor mode (15–21 Hz) the motor moves with the
+            # foot, so the law's rigid-body model carries its load-side inertia, as the stiff drive's armature.
+            self.model.armature[ANKLE_JOINT - 1] = u.device.sea_inertia
         self.regressor = SlotineLiRegressor(self.model, (ANKLE_JOINT,))
         self.theta_true = true_parameters(self.model, (ANKLE_JOINT,))
         self.theta0 = (1.0 + c.param_error) * self.theta_true
@@ -226,6 +267,10 @@ class RMRAICPolicy:
         self._springs = StanceSprings(c.pushoff, mode) if c.pushoff is not None else None
         self.u_max = float(env.action_space.high[0])
         self.tau_max = float(u.device.torque_peak)
+        self.stance_inertia = (drive_inertia(self.model, u.device) if c.pushoff_inertia == "drive"
+                               else float(c.pushoff_inertia))
+        if c.pushoff is not None:
+            check_reference_models([(k, self.stance_inertia) for k in c.pushoff.stiffnesses], c.lam)
         self.reset()
 
     def reset(self) -> None:
@@ -243,10 +288,14 @@ class RMRAICPolicy:
         phase (a fixed equilibrium θ, stiffness K, its damping) with inertia ``config.pushoff_inertia``."""
         c = self.config
         qd, vd, ad = self.desired(o)
-        if self._springs is None or o[self._i["domain"]] <= 0.5:
+        if not self._in_stance_model(o):
             return qd[1], vd[1], ad[1], c.inertia, c.damping, c.stiffness
         k, theta = self._springs(o)
-        return theta, 0.0, 0.0, c.pushoff_inertia, c.pushoff.damping, k
+        return theta, 0.0, 0.0, self.stance_inertia, c.pushoff.damping, k
+
+    def _in_stance_model(self, o: np.ndarray) -> bool:
+        """True while the reference model is the push-off springs (``config.pushoff``, in stance)."""
+        return self._springs is not None and o[self._i["domain"]] > 0.5
 
     def predict(self, observation: np.ndarray, state: Any = None, episode_start: Any = None,
                 deterministic: bool = True) -> tuple[np.ndarray, Any]:
@@ -265,8 +314,9 @@ class RMRAICPolicy:
         if c.law == "a18":
             v1_4 = phi_m_dd - c.lam * em_dot  # v̇_A (Slotine–Li)
         else:
-            v1_4 = phi_d_dd - (c_d * (phi_dot - phi_d_dot) + k_d * (phi - phi_d) - tau_ext) / i_d \
-                + (k_d / i_d - c.lam**2) * em  # eq. 18 (λ''' as in the text; (A7)/(A14) print λ'')
+            v1_4 = phi_d_dd - (c_d * (phi_dot - phi_d_dot) + k_d * (phi - phi_d) - tau_ext) / i_d  # eq. 18
+            if c.stance_lam3 or not self._in_stance_model(o):  # λ''' as in the text; (A7)/(A14) print λ''
+                v1_4 += (k_d / i_d - c.lam**2) * em
         q = np.array([0.0, 0.0, o[i["imu_pitch"]], phi])
         qdot = np.array([0.0, 0.0, o[i["imu_pitch_rate"]], phi_dot])
         v = qdot.copy()

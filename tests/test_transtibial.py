@@ -178,10 +178,11 @@ def test_pushoff_walks_the_sine_profile_where_pd_falls():
         make_policy("pushoff", gym.make(TT, sea=True))
 
 
-def _impedance_errors(policy: str, seed: int, strides: int, **env_kwargs) -> tuple[bool, np.ndarray]:
-    """(fell, |φ − φ_m| per control step after the first stride) of an rmraic policy."""
+def _impedance_errors(policy, seed: int, strides: int, **env_kwargs) -> tuple[bool, np.ndarray]:
+    """(fell, |φ − φ_m| per control step after the first stride) of an rmraic policy (a registered name, or a
+    function of the env that builds one)."""
     env = gym.make(TT, subject="S1", max_strides=strides, **env_kwargs)
-    pol = make_policy(policy, env)
+    pol = make_policy(policy, env) if isinstance(policy, str) else policy(env)
     obs, _ = env.reset(seed=seed)
     pol.reset()
     errors, term, trunc = [], False, False
@@ -211,6 +212,22 @@ def test_rmraic_with_a_push_off_model_meets_h19s_bound_on_a_1khz_loop():
     assert not fell and len(err) > 1000 and err.max() < 0.02
 
 
+def test_rmraic_with_a_push_off_model_renders_its_springs_through_the_sea():
+    """Stop 40: with the SEA in the loop (the motor torque as the action) ``rmraic-pushoff``'s stance law renders its
+    springs, and the ankle follows the impedance model to H19's 0.02 rad in RMS after the first stride. The stance
+    model of stops 28–39 (I_s 0.2 and H19's λ''' term: the law cancels the measured ground moment through the
+    spring's lag) misses that on the same seed by a factor of about three."""
+    from dataclasses import replace
+
+    from prosthenv.baselines.rmraic import RMRAIC_PUSHOFF, RMRAICPolicy
+
+    fell, err = _impedance_errors("rmraic-pushoff", 0, 6, sea=True)
+    assert not fell and np.sqrt(np.mean(err**2)) < 0.02
+    old = replace(RMRAIC_PUSHOFF, pushoff_inertia=0.2, stance_lam3=True, sea_kd=20.0)
+    _, err = _impedance_errors(lambda env: RMRAICPolicy(env, old), 0, 6, sea=True)
+    assert np.sqrt(np.mean(err**2)) > 0.03
+
+
 def test_rmraic_config_rejects_a_reference_model_with_too_little_stiffness():
     from prosthenv.baselines import RMRAICConfig
     from prosthenv.baselines.pushoff import PushOffConfig
@@ -219,6 +236,13 @@ def test_rmraic_config_rejects_a_reference_model_with_too_little_stiffness():
         RMRAICConfig(pushoff=PushOffConfig(k_pushoff=10.0))
     with pytest.raises(ValueError, match="pushoff_inertia"):
         RMRAICConfig(pushoff=PushOffConfig(), pushoff_inertia=0.0)
+    with pytest.raises(ValueError, match="a number > 0 or 'drive'"):
+        RMRAICConfig(pushoff=PushOffConfig(), pushoff_inertia="motor")
+    from prosthenv.baselines.rmraic import RMRAICPolicy
+
+    soft = RMRAICConfig(pushoff=PushOffConfig(k_pushoff=10.0), pushoff_inertia="drive")  # I_s known with the env
+    with pytest.raises(ValueError, match="K_d/I_d"):
+        RMRAICPolicy(gym.make(TT), soft)
     with pytest.raises(ValueError, match="phase_rate_smoothing"):
         RMRAICConfig(phase_rate_smoothing=0.0)
     with pytest.raises(ValueError, match="law must be one of"):
