@@ -134,7 +134,9 @@ class RMRAICConfig:
     param_error: float = 0.10  # θ̂(0) = (1 + err) θ
     sea_kp: float = 0.0  # ours: SEA motor-angle loop [N·m/rad, load side]
     sea_kd: float = 20.0  # ours: spring deflection-rate damping [N·m·s/rad] (ζ ≈ 0.5–0.7 of the spring–motor
-    # mode; S1 seeds 0–1 × 8 strides: 10 fell within 1–4 strides, 20 walked both, 30 fell at stride 1)
+    # mode; S1 seeds 0–1 × 8 strides: 10 fell within 1–4 strides, 20 walked both, 30 fell at stride 1. Stop 40,
+    # ``rmraic-pushoff``, S1 training seeds 108–143 × 10 strides, RMS |φ − φ_m| after stride 1 on flat ground /
+    # sine falls of 36: 15 0.0187 / 18, 20 0.0188 / 14; on a 1 kHz loop (108–115) 15 fell 2 / 8, 25 0 / 8)
     log_every: int = 10
     phase_rate_smoothing: float = 0.2  # ours: DesiredJoints' phase-rate low-pass per 5 ms, scaled with Δt (below)
     pushoff: PushOffConfig | None = None  # ours: stance reference model = ``pushoff``'s springs and damping
@@ -202,10 +204,10 @@ RMRAIC_H19 = RMRAICConfig(inertia=20.0, damping=120.0, stiffness=196.2, lam=3.0,
                           gamma_max=math.inf, ground_feedforward=False, adapt_in_stance=True)
 
 #: ``rmraic`` whose stance reference model is ``pushoff``'s two springs (ours; results/STATUS.md "Stop 28").
-#: Its stance model has the drive's inertia and is rendered (no stance λ''' term), and the SEA's deflection damping
-#: is 15 (results/STATUS.md "Stop 40"; S1 training seeds 108–119 × 10 strides, the SEA in the loop, RMS |φ − φ_m|
-#: after stride 1: k_d 12 0.0199, 15 0.0165, 20 0.0243, each 0 / 12 falls).
-RMRAIC_PUSHOFF = RMRAICConfig(pushoff=PUSHOFF, pushoff_inertia="drive", stance_lam3=False, sea_kd=15.0)
+#: Since stop 40 its stance model has the drive's inertia and is rendered (no stance λ''' term; results/STATUS.md
+#: "Stop 40": S1 training seeds 108–119 × 10 strides with the SEA in the loop, RMS |φ − φ_m| after stride 1
+#: 0.0332 → 0.0173, the stiff drive 0.0076 → 0.0059).
+RMRAIC_PUSHOFF = RMRAICConfig(pushoff=PUSHOFF, pushoff_inertia="drive", stance_lam3=False)
 #: ``rmraic-pushoff`` whose stance model follows ``pushoff-mode``'s uphill rule (needs ``obs_mode="intent"``).
 RMRAIC_PUSHOFF_MODE = replace(RMRAIC_PUSHOFF, pushoff=PUSHOFF_MODE)
 
