@@ -136,7 +136,7 @@ class RMRAICConfig:
     sea_kd: float = 20.0  # ours: spring deflection-rate damping [N·m·s/rad] (ζ ≈ 0.5–0.7 of the spring–motor
     # mode; S1 seeds 0–1 × 8 strides: 10 fell within 1–4 strides, 20 walked both, 30 fell at stride 1. Stop 40,
     # ``rmraic-pushoff``, S1 training seeds 108–143 × 10 strides, RMS |φ − φ_m| after stride 1 on flat ground /
-    # sine falls of 36: 15 0.0187 / 18, 20 0.0188 / 14; on a 1 kHz loop (108–115) 15 fell 2 / 8, 25 0 / 8)
+    # sine falls of 36: 15 0.0188 / 18, 20 0.0189 / 14; on a 1 kHz loop (108–115) 15 fell 2 / 8, 25 0 / 8)
     log_every: int = 10
     phase_rate_smoothing: float = 0.2  # ours: DesiredJoints' phase-rate low-pass per 5 ms, scaled with Δt (below)
     pushoff: PushOffConfig | None = None  # ours: stance reference model = ``pushoff``'s springs and damping
