@@ -269,9 +269,9 @@ class RMRAICPolicy:
         self._springs = StanceSprings(c.pushoff, mode) if c.pushoff is not None else None
         self.u_max = float(env.action_space.high[0])
         self.tau_max = float(u.device.torque_peak)
-        self.stance_inertia = (drive_inertia(self.model, u.device) if c.pushoff_inertia == "drive"
-                               else float(c.pushoff_inertia))
-        if c.pushoff is not None:
+        drive = c.pushoff_inertia == "drive"
+        self.stance_inertia = drive_inertia(self.model, u.device) if drive else float(c.pushoff_inertia)
+        if drive and c.pushoff is not None:  # known only with the env; a number is checked by the config
             check_reference_models([(k, self.stance_inertia) for k in c.pushoff.stiffnesses], c.lam)
         self.reset()
 
@@ -287,7 +287,7 @@ class RMRAICPolicy:
     def _target(self, o: np.ndarray) -> tuple[float, float, float, float, float, float]:
         """The reference model of eq. 11, ``(φ_d, φ̇_d, φ̈_d, I_d, C_d, K_d)``: the reference at the device's phase
         with the configured impedance, or, with ``config.pushoff`` and in stance, ``pushoff``'s spring of the
-        phase (a fixed equilibrium θ, stiffness K, its damping) with inertia ``config.pushoff_inertia``."""
+        phase (a fixed equilibrium θ, stiffness K, its damping) with inertia :attr:`stance_inertia`."""
         c = self.config
         qd, vd, ad = self.desired(o)
         if not self._in_stance_model(o):
