@@ -59,10 +59,6 @@ stance (results/STATUS.md "Stop 40"):
 So the stance law renders the springs, ``τ ≈ −B φ̇ − K (φ − θ) + u_R``, and the ankle follows the model because it
 is the model. The error dynamics become the model's own, ``I_s ë + B ė + K e = 0`` (modulo θ̂'s error and the
 shank's acceleration).
-Its swing model is eq. 11 about the reference with ``rmraic``'s I_d = 2, K_d = 800 but critically damped, C_d = 80, so
-λ' = C_d/(2 I_d) = 20 and λ''' = 0 (``rmraic``: C_d 40, λ' 10, ζ 0.71; H19's published model has ζ 0.96). λ' is also the
-rate at which the sliding surface s = ė + λ' e returns an error to zero; the errors that remain sit just after toe-off
-and heel strike, and with the SEA the foot's release from the loaded spring is one (results/STATUS.md "Stop 41").
 ``rmraic-pushoff-mode`` (:data:`RMRAIC_PUSHOFF_MODE`) takes ``pushoff-mode``'s springs instead (uphill: θ_1 + α
 and a stronger push-off; ``obs_mode="intent"``, so no SEA); on level ground it equals ``rmraic-pushoff``.
 
@@ -211,11 +207,7 @@ RMRAIC_H19 = RMRAICConfig(inertia=20.0, damping=120.0, stiffness=196.2, lam=3.0,
 #: Since stop 40 its stance model has the drive's inertia and is rendered (no stance λ''' term; results/STATUS.md
 #: "Stop 40": S1 training seeds 108–119 × 10 strides with the SEA in the loop, RMS |φ − φ_m| after stride 1
 #: 0.0332 → 0.0173, the stiff drive 0.0076 → 0.0059).
-#: Since stop 41 its swing model is critically damped, C_d = 80 with λ' = 20 = √(K_d/I_d) (λ''' = 0; H19's own model has
-#: ζ 0.96): the sliding surface s = ė + λ' e then pulls an error injected at toe-off or heel strike back twice as fast
-#: (results/STATUS.md "Stop 41": S1 training seeds 108–125 × 10 strides with the SEA in the loop, RMS |φ − φ_m| after
-#: stride 1 0.0165 / 0.0202 → 0.0125 / 0.0145 on flat ground, the stiff drive 0.0057 → 0.0041).
-RMRAIC_PUSHOFF = RMRAICConfig(pushoff=PUSHOFF, pushoff_inertia="drive", stance_lam3=False, lam=20.0, damping=80.0)
+RMRAIC_PUSHOFF = RMRAICConfig(pushoff=PUSHOFF, pushoff_inertia="drive", stance_lam3=False)
 #: ``rmraic-pushoff`` whose stance model follows ``pushoff-mode``'s uphill rule (needs ``obs_mode="intent"``).
 RMRAIC_PUSHOFF_MODE = replace(RMRAIC_PUSHOFF, pushoff=PUSHOFF_MODE)
 
