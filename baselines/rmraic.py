@@ -284,13 +284,14 @@ class RMRAICPolicy:
         self._k = 0
         self.param_log: list[tuple[float, np.ndarray, float]] = []
 
-    def _target(self, o: np.ndarray) -> tuple[float, float, float, float, float, float]:
+    def _target(self, o: np.ndarray, springs: bool) -> tuple[float, float, float, float, float, float]:
         """The reference model of eq. 11, ``(φ_d, φ̇_d, φ̈_d, I_d, C_d, K_d)``: the reference at the device's phase
         with the configured impedance, or, with ``config.pushoff`` and in stance, ``pushoff``'s spring of the
-        phase (a fixed equilibrium θ, stiffness K, its damping) with inertia :attr:`stance_inertia`."""
+        phase (a fixed equilibrium θ, stiffness K, its damping) with inertia :attr:`stance_inertia` when ``springs``
+        (:meth:`_in_stance_model`, decided once per step by :meth:`predict`)."""
         c = self.config
         qd, vd, ad = self.desired(o)
-        if not self._in_stance_model(o):
+        if not springs:
             return qd[1], vd[1], ad[1], c.inertia, c.damping, c.stiffness
         k, theta = self._springs(o)
         return theta, 0.0, 0.0, self.stance_inertia, c.pushoff.damping, k
@@ -305,7 +306,8 @@ class RMRAICPolicy:
         o = np.asarray(observation, dtype=np.float64)
         phi, phi_dot = o[i["ankle_angle"]], o[i["ankle_velocity"]]
         tau_ext = o[i["insole_my"]]
-        phi_d, phi_d_dot, phi_d_dd, i_d, c_d, k_d = self._target(o)
+        springs = self._in_stance_model(o)
+        phi_d, phi_d_dot, phi_d_dd, i_d, c_d, k_d = self._target(o, springs)
         if self.phi_m is None:  # the reference model starts where the ankle is
             self.phi_m, self.phi_m_dot = float(phi), float(phi_d_dot)
         em, em_dot = phi - self.phi_m, phi_dot - self.phi_m_dot
@@ -317,7 +319,7 @@ class RMRAICPolicy:
             v1_4 = phi_m_dd - c.lam * em_dot  # v̇_A (Slotine–Li)
         else:
             v1_4 = phi_d_dd - (c_d * (phi_dot - phi_d_dot) + k_d * (phi - phi_d) - tau_ext) / i_d  # eq. 18
-            if c.stance_lam3 or not self._in_stance_model(o):  # λ''' as in the text; (A7)/(A14) print λ''
+            if c.stance_lam3 or not springs:  # λ''' as in the text; (A7)/(A14) print λ''
                 v1_4 += (k_d / i_d - c.lam**2) * em
         q = np.array([0.0, 0.0, o[i["imu_pitch"]], phi])
         qdot = np.array([0.0, 0.0, o[i["imu_pitch_rate"]], phi_dot])
