@@ -22,10 +22,12 @@ is stale when:
   (:func:`prosthenv.fingerprint.code_fingerprint`: the environment modules, the policy's code, the versions of
   the simulator and solvers). ``--run`` records the entry after the command succeeds.
 
-``--run`` re-makes the stale artifacts in the order of :data:`ARTIFACTS` (the leaderboards, the benchmark's
-product, first): the leaderboards, the MDT table and the adaptation reports use ``--workers`` processes
-themselves; the single-process commands (terrain tables, ``prosthenv evaluate`` runs, the gait-event tables) run
-``--workers`` at a time. ``--budget-min`` stops starting artifacts whose estimate no longer fits. The estimates
+``--run`` re-makes the stale artifacts in the order of :data:`ARTIFACTS`, by priority: the leaderboards (the
+benchmark's product), the Table 9.1 copies, issue 3's terrain tables (``pd-mode``, ``pd``), issue 5's MDT table and
+adaptation reports, issue 4's model-mismatch runs, then further evidence (the ID-CLF-QP terrain tables, the
+adaptation ablation, the 20 × 100 runs, the gait-event tables). The leaderboards, the MDT table and the adaptation
+reports use ``--workers`` processes themselves; consecutive single-process commands (terrain tables, ``prosthenv
+evaluate`` runs, the gait-event tables) run ``--workers`` at a time. ``--budget-min`` stops starting artifacts whose estimate no longer fits. The estimates
 come from the wall times the artifacts recorded (leaderboard runs) or from :attr:`Artifact.minutes` (measured on
 the 2-core development machine with 2 workers; results/STATUS.md "Stop 42").
 """
@@ -93,6 +95,13 @@ def _gait(policies: tuple[str, ...], out: str) -> str:
     return f"python scripts/gait_events.py --policies {','.join(policies)} --subjects S1,S2 --seeds 5 --strides 20 --out {out}"
 
 
+def _terrain(policy: str) -> Artifact:
+    out = f"results/terrain/{policy}_S1_20x30.json"
+    return Artifact(f"terrain:{policy}", "terrain", (out,),
+                    f"python scripts/terrain_table.py --policy {policy} --stale-only --out {out}",
+                    ((policy, TF),), "scripts/terrain_table.py", 22.0, parallel=True)
+
+
 def _suite_outputs(suite: str) -> tuple[str, ...]:
     """A leaderboard suite's files: its run files, tables and plots (the suite-wide ones and one pair per condition)."""
     from prosthenv.leaderboard import SUITES
@@ -105,9 +114,7 @@ def _suite_outputs(suite: str) -> tuple[str, ...]:
 ARTIFACTS: tuple[Artifact, ...] = (
     *(Artifact(f"leaderboard:{s}", "leaderboard", _suite_outputs(s)) for s in LEADERBOARD_SUITES),
     Artifact("table-9.1", "copy", tuple(f"results/{p}_{s}.json" for p, s in TABLE_9_1)),
-    *(Artifact(f"terrain:{p}", "terrain", (f"results/terrain/{p}_S1_20x30.json",),
-               f"python scripts/terrain_table.py --policy {p} --stale-only --out results/terrain/{p}_S1_20x30.json",
-               ((p, TF),), "scripts/terrain_table.py", 22.0, parallel=True) for p in TERRAIN_POLICIES),
+    *(_terrain(p) for p in TERRAIN_POLICIES[:2]),  # issue 3's acceptance table and its level-ground comparison
     Artifact("mdt", "command", ("results/disturbance/mdt.json", "results/disturbance/table.md"),
              "python scripts/mdt_table.py --out results/disturbance --strides 20 --workers {workers}",
              tuple((p, TF) for p in _MDT_POLICIES), "scripts/mdt_table.py", 18.0),
@@ -126,12 +133,14 @@ ARTIFACTS: tuple[Artifact, ...] = (
              "python scripts/adaptation_report.py --out results/adaptation --strides 20 --seeds 5 "
              "--policies rmraic,rmraic-pushoff --control-hz 1000 --workers {workers}",
              tuple((p, TT) for p in ("rmraic", "rmraic-pushoff")), "scripts/adaptation_report.py", 8.0),
-    Artifact("adaptation-ablation", "command", ("results/adaptation/ablation.json",),
-             "python scripts/adaptation_ablation.py --out results/adaptation/ablation.json",
-             tuple((p, TF) for p in ("adc", "aic", "rsac")), "scripts/adaptation_ablation.py", 12.0, parallel=True),
     *(Artifact(f"mismatch:{p}", "command", (f"results/mismatch/{p}_S1ctrl_on_91kg.json",),
                _evaluate(p, _MISMATCH, 5, f"results/mismatch/{p}_S1ctrl_on_91kg.json"), ((p, TF),), None, 3.0,
                parallel=True) for p in ("pd", "idclfqp-sensor")),
+    # Further evidence, not an acceptance table: last.
+    *(_terrain(p) for p in TERRAIN_POLICIES[2:]),
+    Artifact("adaptation-ablation", "command", ("results/adaptation/ablation.json",),
+             "python scripts/adaptation_ablation.py --out results/adaptation/ablation.json",
+             tuple((p, TF) for p in ("adc", "aic", "rsac")), "scripts/adaptation_ablation.py", 12.0, parallel=True),
     Artifact("idclfqp-sensor-S1-20x100", "command", ("results/agents/idclfqp-sensor_S1_20x100.json",),
              _evaluate("idclfqp-sensor", '{"subject": "S1"}', 20, "results/agents/idclfqp-sensor_S1_20x100.json"),
              (("idclfqp-sensor", TF),), None, 14.0, parallel=True),
@@ -334,6 +343,18 @@ def make(a: Artifact, workers: int, log=print) -> bool:
     return True
 
 
+def _batches(artifacts: list[Artifact]) -> list[list[Artifact]]:
+    """``artifacts`` in order, cut into runs of consecutive single-process artifacts (made side by side) and
+    single artifacts that use the workers themselves."""
+    out: list[list[Artifact]] = []
+    for a in artifacts:
+        if a.parallel and out and out[-1][0].parallel:
+            out[-1].append(a)
+        else:
+            out.append([a])
+    return out
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--run", action="store_true", help="re-make the stale artifacts (default: only list them)")
@@ -366,27 +387,24 @@ def main(argv: list[str] | None = None) -> int:
     if not args.run or not todo:
         return 0
     left, failed = args.budget_min, []
-    serial = [(a, m) for a, m in todo if not a.parallel]
-    parallel = [(a, m) for a, m in todo if a.parallel]
-    for a, m in serial:
-        if m > left:
-            print(f"skipped  {a.name}: ~{m:.0f} min does not fit the {left:.0f} min left")
+    for batch in _batches(chosen):  # in order, each artifact re-checked: an earlier one may stale it (the copies)
+        jobs = []
+        for a in batch:
+            reasons, m = status(a, load_manifest())
+            cost = m / max(args.workers, 1) if a.parallel else m
+            if not reasons:
+                continue
+            if cost > left:
+                print(f"skipped  {a.name}: ~{cost:.0f} min does not fit the {left:.0f} min left")
+                continue
+            jobs.append(a)
+            left -= cost
+        if not jobs:
             continue
-        t0 = time.perf_counter()
-        if not make(a, args.workers):
-            failed.append(a.name)
-        left -= (time.perf_counter() - t0) / 60.0
-    fits = []
-    for a, m in parallel:
-        if m / max(args.workers, 1) > left:
-            print(f"skipped  {a.name}: ~{m:.0f} min does not fit the {left:.0f} min left")
-            continue
-        fits.append(a)
-        left -= m / max(args.workers, 1)
-    with ThreadPoolExecutor(max_workers=max(args.workers, 1)) as pool:
-        for a, ok in zip(fits, pool.map(lambda x: make(x, 1), fits)):
-            if not ok:
-                failed.append(a.name)
+        parallel = jobs[0].parallel
+        with ThreadPoolExecutor(max_workers=max(args.workers, 1) if parallel else 1) as pool:
+            oks = list(pool.map(lambda a: make(a, 1 if parallel else args.workers), jobs))
+        failed += [a.name for a, ok in zip(jobs, oks) if not ok]
     if failed:
         print(f"failed: {', '.join(failed)}", file=sys.stderr)
         return 1
