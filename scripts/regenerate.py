@@ -188,9 +188,9 @@ def artifact_fingerprint(a: Artifact) -> str:
     return hashlib.sha256(json.dumps(parts, sort_keys=True).encode()).hexdigest()
 
 
-def _leaderboard_status(suite: str) -> tuple[list[str], float]:
+def _leaderboard_status(suite: str, assume_stale: bool = False) -> tuple[list[str], float]:
     """(why each stale run of a leaderboard suite is stale, their core-seconds): the wall times the runs recorded,
-    the suite's mean run where a run has none (a missing file)."""
+    the suite's mean run where a run has none (a missing file). ``assume_stale``: every run counts."""
     from prosthenv.baselines import supports
     from prosthenv.fingerprint import code_fingerprint
     from prosthenv.leaderboard import SUITES, policy_fingerprint, run_path, stale_reason, tabled_policies
@@ -209,7 +209,8 @@ def _leaderboard_status(suite: str) -> tuple[list[str], float]:
             wall = float(wall) if isinstance(wall, (int, float)) else None
             if wall is not None:
                 walls.append(wall)
-            why = stale_reason(path, spec_suite["version"], fingerprint, code_fingerprint(policy, spec["env_id"]))
+            why = "assumed" if assume_stale else stale_reason(path, spec_suite["version"], fingerprint,
+                                                                 code_fingerprint(policy, spec["env_id"]))
             if why is not None:
                 stale.append((f"{policy} on {condition}: {why}", wall))
     mean = sum(walls) / len(walls) if walls else 60.0
@@ -250,26 +251,30 @@ def _terrain_status(a: Artifact) -> list[str]:
     return [f"{c}: code" for c, row in doc.get(policy, {}).items() if row.get("code_fingerprint") != code]
 
 
-def status(a: Artifact, manifest: dict) -> tuple[list[str], float]:
-    """(why ``a`` is stale — empty when it is current, its estimated wall minutes with ``workers=2``)."""
+def status(a: Artifact, manifest: dict, assume_stale: bool = False) -> tuple[list[str], float]:
+    """(why ``a`` is stale — empty when it is current, its estimated wall minutes with 2 workers); with
+    ``assume_stale`` every artifact is stale as a whole (the cost of a change that stales every run)."""
     if a.kind == "leaderboard":
-        reasons, core_s = _leaderboard_status(a.name.split(":", 1)[1])
+        reasons, core_s = _leaderboard_status(a.name.split(":", 1)[1], assume_stale)
         return reasons, core_s / 60.0 / 2.0
     if a.kind == "copy":
-        return _copy_status(), 0.0
+        return (["assumed"] if assume_stale else _copy_status()), 0.0
     if a.kind == "terrain":
-        reasons = _terrain_status(a)
+        reasons = ["assumed"] if assume_stale else _terrain_status(a)
         rows = len((_load(_path(a.outputs[0])) or {}).get(a.runs[0][0], {})) or 13
-        return reasons, a.minutes * (len(reasons) / rows if reasons != ["missing"] else 1.0)
+        return reasons, a.minutes * (len(reasons) / rows if reasons not in (["missing"], ["assumed"]) else 1.0)
     entry = manifest["artifacts"].get(a.name)
+    minutes = entry["wall_s"] / 60.0 if entry and isinstance(entry.get("wall_s"), (int, float)) else a.minutes
     missing = [o for o in a.outputs if not glob.glob(_path(o))]
+    if assume_stale:
+        return ["assumed"], minutes
     if missing:
-        return [f"missing {', '.join(missing)}"], a.minutes
+        return [f"missing {', '.join(missing)}"], minutes
     if entry is None:
-        return ["no entry in results/manifest.json (made before it, or by hand)"], a.minutes
+        return ["no entry in results/manifest.json (made before it, or by hand)"], minutes
     if entry.get("fingerprint") != artifact_fingerprint(a):
-        return [f"made by other code (at {entry.get('commit', '?')[:10]})"], a.minutes
-    return [], a.minutes
+        return [f"made by other code (at {entry.get('commit', '?')[:10]})"], minutes
+    return [], minutes
 
 
 def _git_head() -> str | None:
@@ -363,7 +368,12 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--budget-min", type=float, default=float("inf"),
                     help="with --run: start no artifact whose estimate no longer fits in this many minutes")
     ap.add_argument("--verbose", action="store_true", help="list every stale run or row, not the first three")
+    ap.add_argument("--assume-stale", action="store_true",
+                    help="list what re-making every artifact would take (planning a change that stales every run)")
     args = ap.parse_args(argv)
+    if args.assume_stale and args.run:
+        print("error: --assume-stale only lists; to re-make something current, delete it or use --only", file=sys.stderr)
+        return 2
     names = [n for n in args.only.split(",") if n]
     unknown = [n for n in names if n not in BY_NAME]
     if unknown:
@@ -373,7 +383,7 @@ def main(argv: list[str] | None = None) -> int:
     manifest = load_manifest()
     todo: list[tuple[Artifact, float]] = []
     for a in chosen:
-        reasons, minutes = status(a, manifest)
+        reasons, minutes = status(a, manifest, args.assume_stale)
         if not reasons:
             print(f"current  {a.name}")
             continue
