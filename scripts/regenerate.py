@@ -329,8 +329,8 @@ def make(a: Artifact, workers: int, log=print) -> bool:
             if run is None:
                 log(f"{a.name}: no run {os.path.relpath(src, ROOT)}")
                 return False
-            with open(dst, "w") as f:
-                json.dump(_copied(run), f, indent=2)
+            with open(dst, "w") as f:  # the layout the committed copies have
+                json.dump(_copied(run), f, indent=1)
         log(f"{a.name}: copied {len(TABLE_9_1)} runs")
         return True
     cmd = command_of(a, workers)
