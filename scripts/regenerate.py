@@ -27,9 +27,10 @@ benchmark's product), the Table 9.1 copies, issue 3's terrain tables (``pd-mode`
 adaptation reports, issue 4's model-mismatch runs, then further evidence (the ID-CLF-QP terrain tables, the
 adaptation ablation, the 20 × 100 runs, the gait-event tables). The leaderboards, the MDT table and the adaptation
 reports use ``--workers`` processes themselves; consecutive single-process commands (terrain tables, ``prosthenv
-evaluate`` runs, the gait-event tables) run ``--workers`` at a time. ``--budget-min`` stops starting artifacts whose estimate no longer fits. The estimates
-come from the wall times the artifacts recorded (leaderboard runs) or from :attr:`Artifact.minutes` (measured on
-the 2-core development machine with 2 workers; results/STATUS.md "Stop 42").
+evaluate`` runs, the gait-event tables) run ``--workers`` at a time. ``--budget-min`` stops starting artifacts
+whose estimate no longer fits; ``--assume-stale`` lists what re-making everything would take. The estimates come
+from recorded wall times — the leaderboard runs', and the manifest entries' — or else from
+:attr:`Artifact.minutes` (the 2-core development machine with 2 workers; results/STATUS.md "Stop 42").
 """
 
 from __future__ import annotations
