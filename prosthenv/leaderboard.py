@@ -255,6 +255,27 @@ def _run_one(job: tuple[str, str, str, dict, str, str | None, str | None, str]) 
     return policy, condition, doc["wall_time_s"]
 
 
+def run_status(suite_name: str, policies: list[str], out: str, fingerprints: dict[str, str | None],
+               rerun_stale: bool = False, explain: bool = False):
+    """Yield ``(policy, condition, spec, path, code fingerprint, why)`` for every run of ``suite_name`` that one of
+    ``policies`` supports, with ``why`` its :func:`stale_reason` (None: reusable) — with ``rerun_stale`` also for
+    other code, with ``explain`` naming the code parts that changed. ``fingerprints``: :func:`policy_fingerprint` of
+    each policy. A run file made by the very same code is re-stamped first (:func:`restamp_if_same_code`)."""
+    from prosthenv.baselines import supports
+
+    suite = SUITES[suite_name]
+    for policy in policies:
+        for condition, spec in suite["conditions"].items():
+            if not supports(policy, spec["env_id"], spec["env_kwargs"]):
+                continue  # e.g. a knee–ankle controller on the ankle-only transtibial id
+            code = code_fingerprint(policy, spec["env_id"])
+            path = run_path(out, suite_name, policy, condition)
+            restamp_if_same_code(path, policy, spec["env_id"])
+            why = stale_reason(path, suite["version"], fingerprints[policy], code if rerun_stale else None,
+                               (policy, spec["env_id"]) if explain else None)
+            yield policy, condition, spec, path, code, why
+
+
 def run_suite(suite_name: str, policies: list[str], out: str = "results", workers: int = 2,
               log=print, rerun_stale: bool = False, dry_run: bool = False) -> dict | None:
     """Run every missing (policy, condition) run of ``suite_name`` in parallel — with ``rerun_stale`` also
@@ -263,27 +284,17 @@ def run_suite(suite_name: str, policies: list[str], out: str = "results", worker
     if suite_name not in SUITES:
         raise ValueError(f"unknown suite {suite_name!r}; allowed: {sorted(SUITES)}")
     suite = SUITES[suite_name]
-    from prosthenv.baselines import supports
-
     commit = git_commit()
     jobs, skipped = [], 0
     fingerprints = {p: policy_fingerprint(p) for p in policies}
-    for policy in policies:
-        fingerprint = fingerprints[policy]
-        for condition, spec in suite["conditions"].items():
-            if not supports(policy, spec["env_id"], spec["env_kwargs"]):
-                continue  # e.g. a knee–ankle controller on the ankle-only transtibial id
-            code = code_fingerprint(policy, spec["env_id"])
-            path = run_path(out, suite_name, policy, condition)
-            restamp_if_same_code(path, policy, spec["env_id"])
-            why = stale_reason(path, suite["version"], fingerprint, code if rerun_stale else None,
-                               (policy, spec["env_id"]) if dry_run else None)
-            if why is None:
-                skipped += 1
-            else:
-                jobs.append((suite_name, policy, condition, spec, path, commit, fingerprint, code))
-                if dry_run:
-                    log(f"would run {policy} on {condition}: {why}")
+    for policy, condition, spec, path, code, why in run_status(suite_name, policies, out, fingerprints, rerun_stale,
+                                                               explain=dry_run):
+        if why is None:
+            skipped += 1
+        else:
+            jobs.append((suite_name, policy, condition, spec, path, commit, fingerprints[policy], code))
+            if dry_run:
+                log(f"would run {policy} on {condition}: {why}")
     total = len(jobs) + skipped
     log(f"suite {suite_name} v{suite['version']}: {total} runs, {skipped} already done, {len(jobs)} to run "
         f"on {workers} worker(s)")

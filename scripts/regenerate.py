@@ -190,30 +190,24 @@ def artifact_fingerprint(a: Artifact) -> str:
 
 
 def _leaderboard_status(suite: str, assume_stale: bool = False) -> tuple[list[str], float]:
-    """(why each stale run of a leaderboard suite is stale, their core-seconds): the wall times the runs recorded,
-    the suite's mean run where a run has none (a missing file). ``assume_stale``: every run counts."""
-    from prosthenv.baselines import supports
-    from prosthenv.fingerprint import code_fingerprint
-    from prosthenv.leaderboard import SUITES, policy_fingerprint, run_path, stale_reason, tabled_policies
+    """(why each stale run of a leaderboard suite is stale, their core-seconds): the rule of ``prosthenv leaderboard
+    --rerun-stale`` (:func:`prosthenv.leaderboard.run_status`), with the wall times the runs recorded, the suite's
+    mean run where a run has none (a missing file). ``assume_stale``: every run counts."""
+    from prosthenv.leaderboard import SUITES, policy_fingerprint, run_status, tabled_policies
 
-    spec_suite = SUITES[suite]
-    out = _path(spec_suite.get("out", RESULTS))
+    out = _path(SUITES[suite].get("out", RESULTS))
+    policies = tabled_policies(suite, [], out, log=lambda m: None)
     stale: list[tuple[str, float | None]] = []
     walls: list[float] = []
-    for policy in tabled_policies(suite, [], out, log=lambda m: None):
-        fingerprint = policy_fingerprint(policy)
-        for condition, spec in spec_suite["conditions"].items():
-            if not supports(policy, spec["env_id"], spec["env_kwargs"]):
-                continue
-            path = run_path(out, suite, policy, condition)
-            wall = (_load(path) or {}).get("wall_time_s")
-            wall = float(wall) if isinstance(wall, (int, float)) else None
-            if wall is not None:
-                walls.append(wall)
-            why = "assumed" if assume_stale else stale_reason(path, spec_suite["version"], fingerprint,
-                                                                 code_fingerprint(policy, spec["env_id"]))
-            if why is not None:
-                stale.append((f"{policy} on {condition}: {why}", wall))
+    for policy, condition, _, path, _, why in run_status(suite, policies, out,
+                                                         {p: policy_fingerprint(p) for p in policies}, True):
+        wall = (_load(path) or {}).get("wall_time_s")
+        wall = float(wall) if isinstance(wall, (int, float)) else None
+        if wall is not None:
+            walls.append(wall)
+        why = "assumed" if assume_stale else why
+        if why is not None:
+            stale.append((f"{policy} on {condition}: {why}", wall))
     mean = sum(walls) / len(walls) if walls else 60.0
     return [r for r, _ in stale], sum(mean if w is None else w for _, w in stale)
 
@@ -241,15 +235,18 @@ def _copy_status() -> list[str]:
     return out
 
 
-def _terrain_status(a: Artifact) -> list[str]:
+def _terrain_status(a: Artifact) -> tuple[list[str], int]:
+    """(the stale rows of a terrain table — the rule of ``scripts/terrain_table.py --stale-only`` —, its row count)."""
     from prosthenv.fingerprint import code_fingerprint
+    from terrain_table import CONDITIONS, current_rows
 
     policy, env_id = a.runs[0]
-    code = code_fingerprint(policy, env_id)
     doc = _load(_path(a.outputs[0]))
     if doc is None:
-        return ["missing"]
-    return [f"{c}: code" for c, row in doc.get(policy, {}).items() if row.get("code_fingerprint") != code]
+        return ["missing"], len(CONDITIONS)
+    rows = doc.get(policy, {})
+    current = current_rows(rows, list(rows), code_fingerprint(policy, env_id))
+    return [f"{c}: code or settings" for c in rows if c not in current], len(rows)
 
 
 def status(a: Artifact, manifest: dict, assume_stale: bool = False) -> tuple[list[str], float]:
@@ -261,9 +258,10 @@ def status(a: Artifact, manifest: dict, assume_stale: bool = False) -> tuple[lis
     if a.kind == "copy":
         return (["assumed"] if assume_stale else _copy_status()), 0.0
     if a.kind == "terrain":
-        reasons = ["assumed"] if assume_stale else _terrain_status(a)
-        rows = len((_load(_path(a.outputs[0])) or {}).get(a.runs[0][0], {})) or 13
-        return reasons, a.minutes * (len(reasons) / rows if reasons not in (["missing"], ["assumed"]) else 1.0)
+        if assume_stale:
+            return ["assumed"], a.minutes
+        reasons, rows = _terrain_status(a)
+        return reasons, a.minutes * (1.0 if reasons == ["missing"] else len(reasons) / max(rows, 1))
     entry = manifest["artifacts"].get(a.name)
     minutes = entry["wall_s"] / 60.0 if entry and isinstance(entry.get("wall_s"), (int, float)) else a.minutes
     missing = [o for o in a.outputs if not glob.glob(_path(o))]

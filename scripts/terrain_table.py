@@ -40,6 +40,16 @@ CONDITIONS: dict[str, dict] = {
 }
 
 
+def current_rows(rows: dict, names: list[str], code: str, episodes: int = 20, strides: int = 30, seed: int = 0,
+                 subject: str = "S1") -> list[str]:
+    """The conditions of ``names`` whose row in ``rows`` (one policy's table) was made by code with fingerprint
+    ``code`` and with these settings — the rows ``--stale-only`` skips."""
+    settings = {"episodes": episodes, "strides": strides, "seed": seed}
+    return [n for n in names if rows.get(n, {}).get("code_fingerprint") == code
+            and all(rows[n].get(k) == v for k, v in settings.items())
+            and rows[n].get("env_kwargs", {}).get("subject") == subject]
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--policy", default="pd-mode")
@@ -64,10 +74,7 @@ def main() -> None:
         if os.path.exists(args.out):
             with open(args.out) as f:
                 rows = json.load(f).get(args.policy, {})
-        settings = {"episodes": args.episodes, "strides": args.strides, "seed": args.seed}
-        current = [n for n in names if rows.get(n, {}).get("code_fingerprint") == code
-                   and all(rows[n].get(k) == v for k, v in settings.items())
-                   and rows[n].get("env_kwargs", {}).get("subject") == args.subject]
+        current = current_rows(rows, names, code, args.episodes, args.strides, args.seed, args.subject)
         if current:
             print(f"current (skipped): {', '.join(current)}")
         names = [n for n in names if n not in current]
