@@ -6,40 +6,61 @@ the action space follows), and `idclfqp-sensor`, `idclfqp-nosensor` and the full
 30 strides. Prints falls, speed and knee / ankle RMSE per limit; writes the episodes to the JSON path given.
 
     python results/probes/stop43_torque_limit_probe.py results/probes/stop43_torque_limit_probe.json
+    python results/probes/stop43_torque_limit_probe.py results/probes/stop43_torque_limit_probe_5x100.json \
+        --peaks 1,1.5 --policies idclfqp-sensor,idclfqp-oracle --seeds 0,1,2,3,4 --strides 100
 
-About 5 min on the 2-core machine. Nothing in the package imports it, and no benchmark number comes from it.
+(the second: the `full` suite's seeds and length). The first takes about 5 min on the 2-core machine. Nothing in the package imports it, and no benchmark number comes from it.
 """
+import argparse
 import json
-import sys
 from multiprocessing import Pool
 
 import numpy as np
 
 
-def run(task):
-    peak, pol, subj, seed = task
+def run(task: tuple) -> tuple:
+    """One episode: (peak scale, policy, subject, seed, strides) → (…, fell, speed, knee RMSE, ankle RMSE)."""
+    peak, pol, subj, seed, strides = task
     import gymnasium as gym
+
     import prosthenv.envs.transfemoral as tf
-    from prosthenv.params import Prosthesis
-    tf.Prosthesis = lambda: Prosthesis(motor_peak_torque=peak)
     from prosthenv.baselines import make_policy, policy_env_kwargs
     from prosthenv.evaluate import run_episode
-    env = gym.make("prosthenv/TransfemoralWalk-v0", subject=subj, max_strides=30, **policy_env_kwargs(pol))
+    from prosthenv.params import Prosthesis
+    tf.Prosthesis = lambda: Prosthesis(motor_peak_torque=peak)
+    env = gym.make("prosthenv/TransfemoralWalk-v0", subject=subj, max_strides=strides, **policy_env_kwargs(pol))
     assert abs(env.unwrapped.action_space.high[1] - 175 * peak) < 1e-3, env.unwrapped.action_space
-    r = run_episode(env, make_policy(pol, env), seed); env.close()
+    r = run_episode(env, make_policy(pol, env), seed)
+    env.close()
     return peak, pol, subj, seed, bool(r["fell"]), r["speed_mps"], r["rmse"]["knee"]["all"], r["rmse"]["ankle"]["all"]
-POLICIES = ("idclfqp-sensor", "idclfqp-nosensor", "idclfqp-oracle")
 
 
-if __name__ == "__main__":
-    tasks = [(pk, p, s, sd) for pk in (1.0, 1.5, 2.0) for p in POLICIES for s in ("S1", "S2") for sd in (200, 201)]
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("out", help="JSON file for the episodes")
+    ap.add_argument("--peaks", default="1,1.5,2", help="motor peak torque scales (1 = the published 1 N·m)")
+    ap.add_argument("--policies", default="idclfqp-sensor,idclfqp-nosensor,idclfqp-oracle")
+    ap.add_argument("--seeds", default="200,201")
+    ap.add_argument("--strides", type=int, default=30)
+    a = ap.parse_args()
+    peaks = [float(x) for x in a.peaks.split(",")]
+    policies, seeds = a.policies.split(","), [int(x) for x in a.seeds.split(",")]
+    tasks = [(pk, p, s, sd, a.strides) for pk in peaks for p in policies for s in ("S1", "S2") for sd in seeds]
+    tasks.sort(key=lambda t: t[1] != "idclfqp-oracle")  # the slowest first
     res = []
     with Pool(2) as pool:
         for x in pool.imap_unordered(run, tasks):
             res.append(x)
-    for pk in (1.0, 1.5, 2.0):
-        for p in POLICIES:
+    for pk in peaks:
+        for p in policies:
             for s in ("S1", "S2"):
                 rs = [x for x in res if x[:3] == (pk, p, s)]
-                print(f"ankle limit {175*pk:5.0f} N·m {p:15s} {s}: falls {sum(x[4] for x in rs)}/{len(rs)} v {np.mean([x[5] for x in rs]):.2f} knee {np.mean([x[6] for x in rs]):.4f} ankle {np.mean([x[7] for x in rs]):.4f}")
-    json.dump(res, open(sys.argv[1], "w"), indent=1)
+                print(f"ankle limit {175 * pk:5.0f} N·m {p:16s} {s}: falls {sum(x[4] for x in rs)}/{len(rs)} "
+                      f"v {np.mean([x[5] for x in rs]):.2f} knee {np.mean([x[6] for x in rs]):.4f} "
+                      f"ankle {np.mean([x[7] for x in rs]):.4f}")
+    with open(a.out, "w") as f:
+        json.dump(res, f, indent=1)
+
+
+if __name__ == "__main__":
+    main()
