@@ -49,7 +49,6 @@ def run(task):
     if variant is not None:
         install(*variant)
     from prosthenv.baselines import make_policy
-    from prosthenv.evaluate import run_episode
     env = gym.make("prosthenv/TranstibialWalk-v0", subject="S1", terrain=terrain, sea=True, sea_command="torque", max_strides=20)
     p = make_policy(pol, env)
     obs, _ = env.reset(seed=seed)
