@@ -8,10 +8,14 @@ adaptation report's episodes): falls, RMS and max |φ − φ_m| after stride 1, 
 The env's ``TranstibialProsthesis`` is replaced in this process only. About 3 min on the 2-core machine.
 """
 import json
+import os
 import sys
 from multiprocessing import Pool
 
 import numpy as np
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from stop43_sea_toe_off_probe import impedance_episode  # noqa: E402
 
 
 def run(task):
@@ -25,20 +29,13 @@ def run(task):
     from prosthenv.baselines import make_policy
     env = gym.make("prosthenv/TranstibialWalk-v0", subject="S1", terrain=terrain, sea=True, max_strides=20)
     assert abs(env.unwrapped.device.sea_k_extension - base.sea_k_extension * scale) < 1e-6
-    pol = make_policy("rmraic-pushoff", env)
-    obs, _ = env.reset(seed=seed); pol.reset()
-    em, st = [], []
-    while True:
-        a, _ = pol.predict(obs)
-        em.append(pol.last_diagnostics["impedance_error"])
-        obs, _, term, trunc, info = env.step(a)
-        st.append(info["strides"])
-        if term or trunc: break
+    fell, strides, em = impedance_episode(env, make_policy("rmraic-pushoff", env), seed)
     env.close()
-    em, st = np.abs(em), np.asarray(st); later = st >= 1
-    if not later.any():
-        return scale, terrain, seed, bool(term), float("nan"), float("nan"), int(info["strides"])
-    return scale, terrain, seed, bool(term), float(np.sqrt(np.mean(em[later] ** 2))), float(em[later].max()), int(info["strides"])
+    if not len(em):
+        return scale, terrain, seed, fell, float("nan"), float("nan"), strides
+    return scale, terrain, seed, fell, float(np.sqrt(np.mean(em ** 2))), float(em.max()), strides
+
+
 SCALES = tuple(float(x) for x in sys.argv[2].split(",")) if len(sys.argv) > 2 else (0.25, 0.5, 1.0, 2.0, 4.0)
 if __name__ == "__main__":
     tasks = [(k, t, s) for k in SCALES for t in ("flat", "heidarzadeh") for s in range(5)]

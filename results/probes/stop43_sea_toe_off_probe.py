@@ -37,7 +37,8 @@ VARIANTS = {"shipped": {}, "free_foot_lqr q0.03 qr10": {"lqr": (0.03, 10.0)}, "f
             "no swing ground moment": {"swing_moment": False}}
 
 
-def _free_foot_gains(p, dt: float, q: float, qr: float) -> dict:
+def free_foot_gains(p, dt: float, q: float, qr: float) -> dict:
+    """Discrete LQR gains (per spring, keyed by the deflection's sign) on the free foot's spring mode (module doc)."""
     from scipy.linalg import expm, solve_discrete_are
     out = {}
     for sign in (1.0, -1.0):
@@ -51,6 +52,31 @@ def _free_foot_gains(p, dt: float, q: float, qr: float) -> dict:
     return out
 
 
+def free_foot_command(p, gains: dict, tau: float, phi: float, phi_dot: float, theta: float, omega: float) -> float:
+    """Motor torque [N·m] regulating the spring deflection towards d* = I_foot τ / ((J + I_foot) K_s) (module doc)."""
+    d = theta - phi
+    k = gains[1.0 if d >= 0.0 else -1.0]
+    d_star = I_FOOT * tau / ((p.sea_inertia + I_FOOT) * p.sea_stiffness(tau))
+    u = tau + p.sea_damping * omega - k[0] * (d - d_star) - k[1] * (omega - phi_dot)
+    return u / (p.sea_efficiency * p.sea_ratio)
+
+
+def impedance_episode(env, policy, seed: int) -> tuple[bool, int, np.ndarray]:
+    """One episode: (fell, strides, |φ − φ_m| after stride 1); NaN errors for a policy without that diagnostic."""
+    obs, _ = env.reset(seed=seed)
+    if hasattr(policy, "reset"):
+        policy.reset()
+    em, st = [], []
+    while True:
+        a, _ = policy.predict(obs)
+        em.append(getattr(policy, "last_diagnostics", {}).get("impedance_error", np.nan))
+        obs, _, term, trunc, info = env.step(a)
+        st.append(info["strides"])
+        if term or trunc:
+            break
+    return bool(term), int(info["strides"]), np.abs(em)[np.asarray(st) >= 1]
+
+
 def _install(variant: dict) -> None:
     from prosthenv.baselines import pushoff as po
     from prosthenv.baselines import rmraic as rm
@@ -61,18 +87,12 @@ def _install(variant: dict) -> None:
 
         def init(self, env, config, mode):
             init0(self, env, config, mode)
-            self._dom, self._gains = index("domain", mode), _free_foot_gains(self.p, float(env.unwrapped.dt), q, qr)
+            self._dom, self._gains = index("domain", mode), free_foot_gains(self.p, float(env.unwrapped.dt), q, qr)
 
         def call(self, tau, phi, phi_dot, o):
             if o[self._dom] > 0.5:
                 return call0(self, tau, phi, phi_dot, o)
-            p = self.p
-            theta, omega = o[self._i[0]], o[self._i[1]]
-            d = theta - phi
-            k = self._gains[1.0 if d >= 0.0 else -1.0]
-            d_star = I_FOOT * tau / ((p.sea_inertia + I_FOOT) * p.sea_stiffness(tau))
-            u = tau + p.sea_damping * omega - k[0] * (d - d_star) - k[1] * (omega - phi_dot)
-            return u / (p.sea_efficiency * p.sea_ratio)
+            return free_foot_command(self.p, self._gains, tau, phi, phi_dot, o[self._i[0]], o[self._i[1]])
         rm.SEAInnerLoop.__init__, rm.SEAInnerLoop.__call__ = init, call
     if "debounce" in variant:
         n = variant["debounce"]
